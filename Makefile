@@ -1,0 +1,37 @@
+# cable-yaw: every target installs what it needs into .venv first (a fresh clone needs nothing else).
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: install test tables lint format bench clean
+
+$(STAMP): pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	@touch $(STAMP)
+
+install: $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+tables: $(STAMP)
+	@echo "make tables: not yet available - Tables 5 and 6 need the closed loop (controllers and scenario)."
+	@echo "The simulation core is installed; see README.md for what runs today."
+
+lint: $(STAMP)
+	$(PY) -m ruff check cable_yaw tests benchmarks
+	$(PY) -m ruff format --check cable_yaw tests benchmarks
+
+format: $(STAMP)
+	$(PY) -m ruff format cable_yaw tests benchmarks
+	$(PY) -m ruff check --fix cable_yaw tests benchmarks
+
+bench: $(STAMP)
+	$(PY) benchmarks/bench_plant.py
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis
+	find . -name __pycache__ -type d -prune -exec rm -rf {} +

@@ -1,0 +1,191 @@
+"""Plain typed parameters for the compiled kernels, built and validated from the config schemas.
+
+:class:`PlantParams` is a ``NamedTuple`` of floats and numpy arrays: numba takes it as an
+argument (parameters are never module globals, which numba would freeze into its cache).
+:func:`make_plant_params` is the only way to build one: it validates every field and either
+returns a complete, consistent tuple or raises :class:`ParameterError` with one line naming the
+field and what is allowed. Nothing half-built is returned.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from cable_yaw.config import INTEGRATORS, PLANT_MODELS, IntegratorConfig, PlantConfig
+from cable_yaw.geometry import hat_np
+
+MODEL_ELASTIC_EXACT = 0  # Model A, §4.2
+MODEL_PAPER_RIGID_COUPLED = 1  # Model B, §4.1
+METHOD_RKMK4 = 0
+METHOD_RK4_PROJECTED = 1
+
+
+class ParameterError(ValueError):
+    """An invalid parameter; the message is one line naming the field and the allowed range."""
+
+
+class PlantParams(NamedTuple):
+    """Everything the plant kernels need (SI units; n = number of quadrotors).
+
+    Vectors and matrices are tuples, not arrays: a 3x3 matrix is a row-major 9-tuple, per-quad
+    values are n-tuples. A tuple of floats carries no reference count, so passing the whole
+    parameter set between compiled functions costs nothing (arrays inside it would cost atomic
+    reference-count updates on every call, which measured 2x on the right-hand side).
+    ``np.asarray(P.rho)`` gives the (n, 3) array. Frames: ``J0``, ``rho`` payload body; ``J``
+    quadrotor body. The X mixer (23) is defined by ``lever`` (= d/sqrt(2)) and ``c_tau``.
+    """
+
+    n: int
+    model: int  # MODEL_ELASTIC_EXACT | MODEL_PAPER_RIGID_COUPLED
+    unilateral: bool
+    m0: float
+    J0: tuple  # 9 (row-major 3x3), kg m^2
+    J0inv: tuple  # 9
+    m: tuple  # n, kg
+    J: tuple  # n x 9, kg m^2
+    Jinv: tuple  # n x 9
+    rho: tuple  # n x 3, m
+    l0: float
+    k: float
+    c: float
+    g: float
+    lever: float
+    c_tau: float
+    tau_m: float
+    f_max: float
+
+
+class StepParams(NamedTuple):
+    """Fixed-step integration settings (§3 K2)."""
+
+    h: float
+    method: int  # METHOD_RKMK4 | METHOD_RK4_PROJECTED
+
+
+def _fail(field: str, value: Any, allowed: str) -> None:
+    raise ParameterError(f"{field} = {value!r}: {allowed}")
+
+
+def _positive(field: str, value: Any, unit: str, allow_zero: bool = False) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        _fail(field, value, f"must be a number {'>= 0' if allow_zero else '> 0'} ({unit})")
+    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
+        _fail(field, value, f"must be a finite number {'>= 0' if allow_zero else '> 0'} ({unit})")
+    return v
+
+
+def _inertia(field: str, value: Any) -> np.ndarray:
+    try:
+        a = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        _fail(field, value, "must be 3 principal moments or a 3x3 matrix (kg m^2)")
+    if a.shape == (3,):
+        a = np.diag(a)
+    if a.shape != (3, 3) or not np.all(np.isfinite(a)):
+        _fail(field, value, "must be 3 finite principal moments or a finite 3x3 matrix (kg m^2)")
+    if not np.allclose(a, a.T, rtol=0, atol=1e-12 * np.abs(a).max()):
+        _fail(field, value, "must be symmetric")
+    eig = np.linalg.eigvalsh(a)
+    if eig[0] <= 0:
+        _fail(field, value, "must be positive definite (all principal moments > 0)")
+    if eig[0] + eig[1] < eig[2] * (1 - 1e-9):
+        _fail(field, value, "must satisfy the triangle inequality J_a + J_b >= J_c of a rigid body")
+    return a
+
+
+def load_distribution_matrix(rho: np.ndarray) -> np.ndarray:
+    """P of (30): [I3 ... I3; hat(rho_1) ... hat(rho_n)], shape (6, 3n), payload body frame."""
+    n = rho.shape[0]
+    P = np.zeros((6, 3 * n))
+    for i in range(n):
+        P[:3, 3 * i : 3 * i + 3] = np.eye(3)
+        P[3:, 3 * i : 3 * i + 3] = hat_np(rho[i])
+    return P
+
+
+def _attachment_points(value: Any) -> np.ndarray:
+    field = "plant.attachment_points"
+    try:
+        rho = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        _fail(field, value, "must be an (n, 3) list of points in the payload body frame (m), n >= 3")
+    if rho.ndim != 2 or rho.shape[1] != 3 or rho.shape[0] < 3:
+        _fail(field, value, "must be an (n, 3) list of points in the payload body frame (m), n >= 3")
+    if not np.all(np.isfinite(rho)):
+        _fail(field, value, "must be finite")
+    # PP^T of (32) is invertible iff the points are not collinear.
+    sv = np.linalg.svd(load_distribution_matrix(rho), compute_uv=False)
+    if sv[-1] < 1e-9 * sv[0]:
+        _fail(field, value, "must not be collinear (the load distribution P P^T of (32) is singular)")
+    return rho
+
+
+def _choice(field: str, value: Any, allowed: tuple[str, ...]) -> int:
+    if value not in allowed:
+        _fail(field, value, f"must be one of {', '.join(allowed)}")
+    return allowed.index(value)
+
+
+def _flat(a: np.ndarray) -> tuple:
+    return tuple(float(v) for v in np.asarray(a).ravel())
+
+
+def make_plant_params(cfg: PlantConfig | None = None) -> PlantParams:
+    """Validated :class:`PlantParams` from a :class:`PlantConfig` (defaults: the paper's Table 3)."""
+    cfg = cfg or PlantConfig()
+    rho = _attachment_points(cfg.attachment_points)
+    n = rho.shape[0]
+    J0 = _inertia("plant.payload_inertia", cfg.payload_inertia)
+    Jq = _inertia("plant.quad_inertia", cfg.quad_inertia)
+    if not isinstance(cfg.cable_unilateral, bool | np.bool_):
+        _fail("plant.cable_unilateral", cfg.cable_unilateral, "must be true or false")
+    mq = _positive("plant.quad_mass", cfg.quad_mass, "kg")
+    return PlantParams(
+        n=n,
+        model=_choice("plant.model", cfg.model, PLANT_MODELS),
+        unilateral=bool(cfg.cable_unilateral),
+        m0=_positive("plant.payload_mass", cfg.payload_mass, "kg"),
+        J0=_flat(J0),
+        J0inv=_flat(np.linalg.inv(J0)),
+        m=(mq,) * n,
+        J=(_flat(Jq),) * n,
+        Jinv=(_flat(np.linalg.inv(Jq)),) * n,
+        rho=tuple(tuple(float(v) for v in r) for r in rho),
+        l0=_positive("plant.cable_length", cfg.cable_length, "m"),
+        k=_positive("plant.cable_stiffness", cfg.cable_stiffness, "N/m"),
+        c=_positive("plant.cable_damping", cfg.cable_damping, "N s/m", allow_zero=True),
+        g=_positive("plant.gravity", cfg.gravity, "m/s^2", allow_zero=True),
+        lever=_positive("plant.arm_length", cfg.arm_length, "m") / math.sqrt(2.0),
+        c_tau=_positive("plant.torque_coefficient", cfg.torque_coefficient, "m"),
+        tau_m=_positive("plant.rotor_time_constant", cfg.rotor_time_constant, "s"),
+        f_max=_positive("plant.rotor_thrust_max", cfg.rotor_thrust_max, "N"),
+    )
+
+
+def make_step_params(cfg: IntegratorConfig | None = None) -> StepParams:
+    """Validated :class:`StepParams` from an :class:`IntegratorConfig`."""
+    cfg = cfg or IntegratorConfig()
+    return StepParams(
+        h=_positive("sim.integrator.step", cfg.step, "s"),
+        method=_choice("sim.integrator.method", cfg.method, INTEGRATORS),
+    )
+
+
+def with_changes(params: PlantParams, **changes: Any) -> PlantParams:
+    """A copy of ``params`` with scalar fields replaced (for tests and studies: e.g. ``c=0``).
+
+    Arrays derived from a changed field are not recomputed, so only scalar physical constants
+    may be changed here; anything else goes through :func:`make_plant_params`.
+    """
+    allowed = {"model", "unilateral", "m0", "l0", "k", "c", "g", "c_tau", "lever", "tau_m", "f_max"}
+    bad = set(changes) - allowed
+    if bad:
+        raise ParameterError(
+            f"with_changes: {sorted(bad)} cannot be changed here; allowed: {sorted(allowed)}"
+        )
+    return params._replace(**changes)

@@ -1,0 +1,1 @@
+"""The plant: payload, elastic cables, quadrotors and rotors (``equations.md`` §2-§4)."""

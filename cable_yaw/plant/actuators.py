@@ -1,0 +1,80 @@
+"""Rotors: the X mixer (23), its inverse, and the allocation with saturation (M1), §4.5.
+
+Rotor layout producing (23) with thrust -f_j b3: rotor 1 at (+s, +s, 0) body (front-right),
+2 at (-s, +s, 0), 3 at (-s, -s, 0), 4 at (+s, -s, 0); rotors 1 and 3 react along -b3.
+
+    [ f  ]   [  1     1     1     1   ] [ f1 ]
+    [ M1 ] = [ -s    -s    +s    +s   ] [ f2 ]
+    [ M2 ]   [ +s    -s    -s    +s   ] [ f3 ]
+    [ M3 ]   [ -c_t  +c_t  -c_t  +c_t ] [ f4 ]
+
+The four rows are mutually orthogonal, so the inverse is A^T diag(1/4, 1/4s^2, 1/4s^2, 1/4c_t^2):
+no matrix is stored or inverted in the hot path.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cable_yaw._jit import jit
+
+ALLOCATION_CLIP = 0  # per-rotor clipping to [0, f_max] (paper-literal)
+ALLOCATION_YAW_LAST = 1  # f, M1, M2 first, then the largest feasible fraction of M3 (§15 Q13, §16)
+ALLOCATIONS = ("clip", "yaw_last")
+
+# Sign pattern of the mixer rows M1, M2, M3 per rotor (the f row is all ones).
+_S1 = (-1.0, -1.0, 1.0, 1.0)
+_S2 = (1.0, -1.0, -1.0, 1.0)
+_S3 = (-1.0, 1.0, -1.0, 1.0)
+
+
+def mixer_matrix(lever: float, c_tau: float) -> np.ndarray:
+    """The matrix A of (23), (4, 4): [f, M1, M2, M3] = A [f1, f2, f3, f4]."""
+    return np.array([np.ones(4), lever * np.array(_S1), lever * np.array(_S2), c_tau * np.array(_S3)])
+
+
+@jit(inline="always")
+def rotor_wrench(f1, f2, f3, f4, lever, c_tau):
+    """(23): total thrust f (N) and body moment (M1, M2, M3) (N m) of four rotor thrusts."""
+    f = f1 + f2 + f3 + f4
+    m1 = lever * (-f1 - f2 + f3 + f4)
+    m2 = lever * (f1 - f2 - f3 + f4)
+    m3 = c_tau * (-f1 + f2 - f3 + f4)
+    return f, (m1, m2, m3)
+
+
+@jit(inline="always")
+def unmix(f, M, lever, c_tau, j):
+    """Rotor j's thrust from the inverse of (23) (unsaturated), N."""
+    return 0.25 * (f + (_S1[j] * M[0] + _S2[j] * M[1]) / lever + _S3[j] * M[2] / c_tau)
+
+
+@jit
+def allocate(f, M, lever, c_tau, f_max, mode, out):
+    """(M1): rotor thrust commands for the demanded thrust f (N) and body moment M (3-tuple, N m).
+
+    Writes the four commands into ``out`` (4,) and returns the body yaw moment M3 that the
+    commands actually produce (so a caller can detect yaw saturation, §15 Q26).
+
+    * ``ALLOCATION_CLIP``: A^{-1} [f; M], each rotor clipped to [0, f_max].
+    * ``ALLOCATION_YAW_LAST``: rotors for [f, M1, M2, 0] first, then the largest fraction
+      alpha in [0, 1] of the M3 column of A^{-1} that keeps every rotor in [0, f_max], then clip.
+    """
+    if mode == ALLOCATION_YAW_LAST:
+        alpha = 1.0
+        for j in range(4):
+            base = unmix(f, (M[0], M[1], 0.0), lever, c_tau, j)
+            dj = 0.25 * _S3[j] * M[2] / c_tau
+            if dj > 0.0 and base + dj > f_max:
+                alpha = min(alpha, max(0.0, (f_max - base) / dj))
+            elif dj < 0.0 and base + dj < 0.0:
+                alpha = min(alpha, max(0.0, -base / dj))
+        for j in range(4):
+            base = unmix(f, (M[0], M[1], 0.0), lever, c_tau, j)
+            out[j] = base + alpha * 0.25 * _S3[j] * M[2] / c_tau
+    else:
+        for j in range(4):
+            out[j] = unmix(f, M, lever, c_tau, j)
+    for j in range(4):
+        out[j] = min(max(out[j], 0.0), f_max)
+    return c_tau * (-out[0] + out[1] - out[2] + out[3])

@@ -1,0 +1,232 @@
+"""Plant right-hand side: payload, elastic cables, quadrotor attitudes, rotor lag (§4).
+
+Two models behind ``PlantParams.model``:
+
+* Model A, ``elastic_exact`` (default, §4.2): massless spring-damper cables; the payload feels
+  the spring tension only, so its accelerations are explicit ((A2)-(A6)). Momentum-consistent.
+* Model B, ``paper_rigid_coupled`` (§4.1): the paper's literal rigid-coupled equations (17)-(20)
+  solved jointly (B1) for the payload, (20) for the cable directions (no Coriolis term) and the
+  corrected length equation (24). The payload feels the rigid-constraint tension.
+
+Inputs, held constant over a plant step (zero-order hold):
+``fcmd`` (n, 4) rotor thrust commands, N; ``dist`` (n + 1, 6) disturbances: row 0 payload
+[Delta_x0 (inertial) N, Delta_R0 (payload body) N m], row 1 + i quadrotor i [Delta_xi (inertial)
+N, Delta_Ri (quad body) N m] (§11.5).
+
+The right-hand side writes the time derivatives of every *vector* part of the state into ``dy``
+(same layout as ``y``, see :mod:`cable_yaw.plant.state`); the slots of the group parts (R0, q_i,
+R_i) are left at zero because the integrator moves them with exponential maps of the body or
+cable rates. It also writes the tensions applied at this instant into ``tension`` (n,).
+"""
+
+from __future__ import annotations
+
+from cable_yaw._jit import jit
+from cable_yaw.geometry import (
+    add,
+    axpy,
+    col,
+    cross,
+    dot,
+    inv33,
+    load3,
+    load33,
+    madd,
+    matmul,
+    matTvec,
+    matvec,
+    mscale,
+    outer,
+    scale,
+    store3,
+    sub,
+    transpose,
+)
+from cable_yaw.params import MODEL_PAPER_RIGID_COUPLED
+from cable_yaw.plant.actuators import rotor_wrench
+from cable_yaw.plant.state import V0, W0, X0, cable_base, quad_base, rotor_base
+
+E3 = (0.0, 0.0, 1.0)
+
+
+@jit(inline="always")
+def cable_tension(l, ldot, k, c, l0, unilateral):
+    """(A2) T = k (l - l0) + c ldot, N; ``unilateral`` (§4.3): a slack cable (l <= l0) carries
+    nothing and a taut one never pushes."""
+    T = k * (l - l0) + c * ldot
+    if unilateral and (l <= l0 or T < 0.0):
+        return 0.0
+    return T
+
+
+@jit(inline="always")
+def attachment_acceleration(acc0, R0, W0v, Wdot0, rho):
+    """(A1)/(36) a_i = xddot0 - g e3 + R0 hat(W0)^2 rho_i - R0 hat(rho_i) W0dot, with ``acc0`` =
+    xddot0 - g e3 (3, inertial); R0 9-tuple; W0v, Wdot0, rho payload body."""
+    return add(acc0, matvec(R0, add(cross(W0v, cross(W0v, rho)), cross(Wdot0, rho))))
+
+
+@jit(inline="always")
+def quad_force(y, n, i):
+    """Rotor force on quad i from the actual rotor thrusts: u_i = -f_i R_i e3 (22), inertial, N."""
+    r = rotor_base(n, i)
+    f = y[r] + y[r + 1] + y[r + 2] + y[r + 3]
+    return scale(-f, col(load33(y, quad_base(n, i)), 2))
+
+
+@jit
+def _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy):
+    """(21) J_i Omega_i' = M_i + Delta_Ri - Omega_i x J_i Omega_i and (60) f' = (fcmd - f)/tau_m."""
+    n = P.n
+    for i in range(n):
+        b = quad_base(n, i)
+        r = rotor_base(n, i)
+        W = load3(y, b + 9)
+        J = P.J[i]
+        _, M = rotor_wrench(y[r], y[r + 1], y[r + 2], y[r + 3], P.lever, P.c_tau)
+        tau = sub(add(M, (dist[i + 1, 3], dist[i + 1, 4], dist[i + 1, 5])), cross(W, matvec(J, W)))
+        store3(dy, b + 9, matvec(P.Jinv[i], tau))
+        for j in range(4):
+            dy[r + j] = (fcmd[i, j] - y[r + j]) / P.tau_m
+
+
+@jit
+def _cable_rates(y, P, dist, acc0, R0, W0v, Wdot0, dy, coriolis):
+    """(A5)/(24) and (A6)/(20) for every cable, given the payload accelerations."""
+    n = P.n
+    for i in range(n):
+        c = cable_base(i)
+        q = load3(y, c)
+        w = load3(y, c + 3)
+        l = y[c + 6]
+        ld = y[c + 7]
+        rho = P.rho[i]
+        a = attachment_acceleration(acc0, R0, W0v, Wdot0, rho)
+        F = add(quad_force(y, n, i), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
+        T = cable_tension(l, ld, P.k, P.c, P.l0, P.unilateral)
+        m = P.m[i]
+        # (A5): l'' = q.a + l |w|^2 - (q.(u + Delta) + T)/m
+        dy[c + 6] = ld
+        dy[c + 7] = dot(q, a) + l * dot(w, w) - (dot(q, F) + T) / m
+        # (A6): w' = (1/l) [q x a - 2 l' w - (1/m) q x (u + Delta)]   ((20) has no 2 l' w term)
+        wd = sub(cross(q, a), scale(1.0 / m, cross(q, F)))
+        if coriolis:
+            wd = axpy(-2.0 * ld, w, wd)
+        store3(dy, c + 3, scale(1.0 / l, wd))
+
+
+@jit
+def _payload_elastic(y, P, dist, tension):
+    """(A3), (A4): payload accelerations under the spring tensions. Returns (acc0, Wdot0) with
+    acc0 = xddot0 - g e3 (inertial) and Wdot0 (payload body)."""
+    R0 = load33(y, 6)
+    W0v = load3(y, W0)
+    F = (dist[0, 0], dist[0, 1], dist[0, 2])
+    Mb = (dist[0, 3], dist[0, 4], dist[0, 5])
+    for i in range(P.n):
+        c = cable_base(i)
+        T = cable_tension(y[c + 6], y[c + 7], P.k, P.c, P.l0, P.unilateral)
+        tension[i] = T
+        fi = scale(-T, load3(y, c))  # cable force on the payload, inertial
+        F = add(F, fi)
+        Mb = add(Mb, cross(P.rho[i], matTvec(R0, fi)))
+    J0 = P.J0
+    Wdot0 = matvec(P.J0inv, sub(Mb, cross(W0v, matvec(J0, W0v))))
+    return scale(1.0 / P.m0, F), Wdot0
+
+
+@jit
+def _payload_rigid_coupled(y, P, dist, tension):
+    """(B1): the 6x6 joint solve of (17)-(19) for (xddot0 - g e3, Wdot0), by block elimination.
+
+    With s_i = rho_i x (R0^T q_i) the mass matrix is [[A, B], [B^T, C]], A = m0 I + sum m q q^T,
+    B = sum m q s^T, C = J0 + sum m s s^T (symmetric positive definite). Writes the rigid-constraint
+    tension T_i = m q.a_i + m l |w|^2 - q.(u_i + Delta_xi) that the payload feels into ``tension``.
+    """
+    n = P.n
+    R0 = load33(y, 6)
+    W0v = load3(y, W0)
+    J0 = P.J0
+    A = (P.m0, 0.0, 0.0, 0.0, P.m0, 0.0, 0.0, 0.0, P.m0)
+    B = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    C = J0
+    bx = (dist[0, 0], dist[0, 1], dist[0, 2])
+    bR = sub((dist[0, 3], dist[0, 4], dist[0, 5]), cross(W0v, matvec(J0, W0v)))
+    for i in range(n):
+        c = cable_base(i)
+        q = load3(y, c)
+        w = load3(y, c + 3)
+        m = P.m[i]
+        rho = P.rho[i]
+        s = cross(rho, matTvec(R0, q))
+        A = madd(A, mscale(m, outer(q, q)))
+        B = madd(B, mscale(m, outer(q, s)))
+        C = madd(C, mscale(m, outer(s, s)))
+        F = add(quad_force(y, n, i), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
+        # r_i = q [q.(u + Delta) - m l |w|^2 - m q.R0 hat(W0)^2 rho]  (the bracket of (17))
+        ri = dot(q, F) - m * y[c + 6] * dot(w, w) - m * dot(q, matvec(R0, cross(W0v, cross(W0v, rho))))
+        bx = axpy(ri, q, bx)
+        bR = axpy(ri, s, bR)
+    Ainv = inv33(A)
+    AinvB = matmul(Ainv, B)
+    schur = madd(C, mscale(-1.0, matmul(transpose(B), AinvB)))
+    Wdot0 = matvec(inv33(schur), sub(bR, matTvec(B, matvec(Ainv, bx))))
+    acc0 = matvec(Ainv, sub(bx, matvec(B, Wdot0)))
+    for i in range(n):
+        c = cable_base(i)
+        q = load3(y, c)
+        w = load3(y, c + 3)
+        a = attachment_acceleration(acc0, R0, W0v, Wdot0, P.rho[i])
+        F = add(quad_force(y, n, i), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
+        tension[i] = P.m[i] * (dot(q, a) + y[c + 6] * dot(w, w)) - dot(q, F)
+    return acc0, Wdot0
+
+
+@jit
+def rhs(y, P, fcmd, dist, dy, tension):
+    """Plant vector field at state ``y`` (18 + 24n,) for held inputs ``fcmd`` (n, 4), ``dist``
+    (n + 1, 6). Writes ``dy`` (vector parts; group slots zero) and ``tension`` (n,), N."""
+    R0 = load33(y, 6)
+    W0v = load3(y, W0)
+    if P.model == MODEL_PAPER_RIGID_COUPLED:
+        acc0, Wdot0 = _payload_rigid_coupled(y, P, dist, tension)
+    else:
+        acc0, Wdot0 = _payload_elastic(y, P, dist, tension)
+    store3(dy, X0, load3(y, V0))
+    store3(dy, V0, axpy(P.g, E3, acc0))
+    for j in range(6, 15):
+        dy[j] = 0.0
+    store3(dy, W0, Wdot0)
+    _cable_rates(y, P, dist, acc0, R0, W0v, Wdot0, dy, P.model != MODEL_PAPER_RIGID_COUPLED)
+    for i in range(P.n):
+        c = cable_base(i)
+        for j in range(3):
+            dy[c + j] = 0.0
+        b = quad_base(P.n, i)
+        for j in range(9):
+            dy[b + j] = 0.0
+    _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy)
+
+
+@jit
+def group_rates(y, n, dy):
+    """Fill the group slots of ``dy`` with the embedded derivatives R' = R hat(Omega) (9) and
+    q' = omega x q (13), for integrators that treat R and q as plain vectors."""
+    R0 = load33(y, 6)
+    W = load3(y, W0)
+    _store_R_hat(dy, 6, R0, W)
+    for i in range(n):
+        c = cable_base(i)
+        store3(dy, c, cross(load3(y, c + 3), load3(y, c)))
+        b = quad_base(n, i)
+        _store_R_hat(dy, b, load33(y, b), load3(y, b + 9))
+
+
+@jit(inline="always")
+def _store_R_hat(dy, k, R, W):
+    """dy[k:k+9] = R hat(W) (row-major): row r of R hat(W) is (row r of R) x W."""
+    for r in range(3):
+        a0, a1, a2 = R[3 * r], R[3 * r + 1], R[3 * r + 2]
+        dy[k + 3 * r + 0] = a1 * W[2] - a2 * W[1]
+        dy[k + 3 * r + 1] = a2 * W[0] - a0 * W[2]
+        dy[k + 3 * r + 2] = a0 * W[1] - a1 * W[0]

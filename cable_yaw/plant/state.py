@@ -1,0 +1,135 @@
+"""The plant's state vector (``equations.md`` §2, (S1)): layout, views and initial states.
+
+The whole state is one flat float64 array ``y`` of length ``18 + 24 n``:
+
+====================  =========================  ======================================
+slice                 content                    frame / units
+====================  =========================  ======================================
+``[0:3]``             payload position x0        inertial, m
+``[3:6]``             payload velocity v0        inertial, m/s
+``[6:15]``            payload attitude R0        body -> inertial, row-major 3x3
+``[15:18]``           payload body rate Omega0   payload body, rad/s
+cable i (8 each)      q_i (3), omega_i (3),      inertial unit vector (quad -> payload),
+from ``18 + 8 i``     l_i, ldot_i                inertial rad/s; m, m/s
+quad i (12 each)      R_i (9), Omega_i (3)       body -> inertial row-major; body rad/s
+from ``18 + 8n + 12i``
+rotors (4 per quad)   f_i1 .. f_i4               N (actual thrusts, first-order lag (60))
+from ``18 + 20n + 4i``
+====================  =========================  ======================================
+
+Quadrotor positions are not states; they follow from (8): x_i = x0 + R0 rho_i - l_i q_i.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cable_yaw._jit import jit
+from cable_yaw.params import PlantParams
+
+X0, V0, R0, W0 = 0, 3, 6, 15
+CABLE0 = 18
+CABLE_STRIDE = 8  # q (3), omega (3), l, ldot
+QUAD_STRIDE = 12  # R (9), Omega (3)
+ROTOR_STRIDE = 4
+
+
+@jit(inline="always")
+def cable_base(i):
+    return CABLE0 + CABLE_STRIDE * i
+
+
+@jit(inline="always")
+def quad_base(n, i):
+    return CABLE0 + CABLE_STRIDE * n + QUAD_STRIDE * i
+
+
+@jit(inline="always")
+def rotor_base(n, i):
+    return CABLE0 + (CABLE_STRIDE + QUAD_STRIDE) * n + ROTOR_STRIDE * i
+
+
+def state_size(n: int) -> int:
+    """Length of the state vector for n quadrotors."""
+    return CABLE0 + (CABLE_STRIDE + QUAD_STRIDE + ROTOR_STRIDE) * n
+
+
+class StateView:
+    """Named numpy views into a state vector (writes go through to ``y``).
+
+    Attributes: ``x0, v0`` (3,); ``R0`` (3, 3); ``Omega0`` (3,); ``q, omega`` (n, 3); ``l, ldot``
+    (n,); ``R`` (n, 3, 3); ``Omega`` (n, 3); ``f`` (n, 4). Frames as in the module docstring.
+    """
+
+    def __init__(self, y: np.ndarray, n: int):
+        if y.shape != (state_size(n),):
+            raise ValueError(f"state vector has shape {y.shape}, expected ({state_size(n)},) for n = {n}")
+        self.y, self.n = y, n
+        self.x0 = y[X0 : X0 + 3]
+        self.v0 = y[V0 : V0 + 3]
+        self.R0 = y[R0 : R0 + 9].reshape(3, 3)
+        self.Omega0 = y[W0 : W0 + 3]
+        cab = y[CABLE0 : CABLE0 + CABLE_STRIDE * n].reshape(n, CABLE_STRIDE)
+        self.q, self.omega, self.l, self.ldot = cab[:, 0:3], cab[:, 3:6], cab[:, 6], cab[:, 7]
+        b = quad_base(n, 0)
+        quad = y[b : b + QUAD_STRIDE * n].reshape(n, QUAD_STRIDE)
+        self.R = quad[:, 0:9].reshape(n, 3, 3)
+        self.Omega = quad[:, 9:12]
+        b = rotor_base(n, 0)
+        self.f = y[b : b + ROTOR_STRIDE * n].reshape(n, ROTOR_STRIDE)
+
+    def quad_positions(self, params: PlantParams) -> np.ndarray:
+        """x_i = x0 + R0 rho_i - l_i q_i (8), (n, 3), inertial, m."""
+        return self.x0 + np.asarray(params.rho) @ self.R0.T - self.l[:, None] * self.q
+
+    def quad_velocities(self, params: PlantParams) -> np.ndarray:
+        """dx_i/dt = v0 + R0 (Omega0 x rho_i) - ldot_i q_i - l_i omega_i x q_i (8), (n, 3), m/s."""
+        att = np.cross(self.Omega0, np.asarray(params.rho)) @ self.R0.T
+        return self.v0 + att - self.ldot[:, None] * self.q - self.l[:, None] * np.cross(self.omega, self.q)
+
+    def attachment_points(self, params: PlantParams) -> np.ndarray:
+        """x0 + R0 rho_i, (n, 3), inertial, m."""
+        return self.x0 + np.asarray(params.rho) @ self.R0.T
+
+
+def hover_tensions(params: PlantParams) -> np.ndarray:
+    """Static cable tensions (n,) N holding the level payload with vertical cables.
+
+    The minimum-norm solution of sum T_i = m0 g and sum T_i (rho_i x e3) = 0 (moment balance);
+    equal to m0 g / n when the attachment points are centred (sum rho_x = sum rho_y = 0).
+    """
+    rho = np.asarray(params.rho)
+    A = np.vstack([np.ones(params.n), rho[:, 0], rho[:, 1]])
+    b = np.array([params.m0 * params.g, 0.0, 0.0])
+    return np.linalg.lstsq(A, b, rcond=None)[0]
+
+
+def hover_state(params: PlantParams, x0=(0.0, 0.0, 0.0), R0=None) -> np.ndarray:
+    """The static equilibrium (§11.6): level payload at ``x0``, vertical cables stretched by T_i/k,
+    level quadrotors, every rotor at its hover thrust (m_i g + T_i)/4. Returns y (18 + 24n,).
+
+    ``R0`` (3, 3) optionally rotates the payload about the vertical (any other rotation is not an
+    equilibrium); the cables stay vertical.
+    """
+    n = params.n
+    y = np.zeros(state_size(n))
+    s = StateView(y, n)
+    T = hover_tensions(params)
+    s.x0[:] = x0
+    s.R0[:] = np.eye(3) if R0 is None else R0
+    s.q[:] = (0.0, 0.0, 1.0)
+    s.l[:] = params.l0 + T / params.k
+    s.R[:] = np.eye(3)
+    s.f[:] = ((np.asarray(params.m) * params.g + T) / 4.0)[:, None]
+    return y
+
+
+def hover_rotor_thrusts(params: PlantParams) -> np.ndarray:
+    """Rotor thrusts (n, 4) N that hold :func:`hover_state`."""
+    return np.repeat(((np.asarray(params.m) * params.g + hover_tensions(params)) / 4.0)[:, None], 4, axis=1)
+
+
+def zero_disturbance(n: int) -> np.ndarray:
+    """A disturbance input (n + 1, 6) of zeros: row 0 payload [force (inertial) N, moment (body)
+    N m], rows 1..n quadrotor i [force (inertial) N, moment (body) N m] (§11.5)."""
+    return np.zeros((n + 1, 6))

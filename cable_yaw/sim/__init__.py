@@ -1,0 +1,1 @@
+"""Simulation: the compiled integrator and loops, and the runners around them."""
