@@ -45,6 +45,12 @@ def store3(a, i, v):
 
 
 @jit(inline="always")
+def row3(a, i):
+    """Row i of an (m, 3) array as a tuple."""
+    return (a[i, 0], a[i, 1], a[i, 2])
+
+
+@jit(inline="always")
 def add(a, b):
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
@@ -243,20 +249,22 @@ def vee_skew(m):
     return (0.5 * (m[7] - m[5]), 0.5 * (m[2] - m[6]), 0.5 * (m[3] - m[1]))
 
 
-@jit
-def exp_so3(theta):
-    """Rodrigues' formula (K1): exp(hat(theta)) = I + a hat + b hat^2, as a 9-tuple.
-
-    a = sin|theta|/|theta|, b = (1 - cos|theta|)/|theta|^2, by their series below SMALL_ANGLE.
-    """
+@jit(inline="always")
+def rodrigues_coefficients(theta):
+    """(a, b) of Rodrigues' formula (K1) exp(hat(theta)) = I + a hat(theta) + b hat(theta)^2:
+    a = sin|theta|/|theta|, b = (1 - cos|theta|)/|theta|^2, by their series below SMALL_ANGLE."""
     t2 = dot(theta, theta)
     if t2 < SMALL_ANGLE * SMALL_ANGLE:
-        a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0))
-        b = 0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0))
-    else:
-        t = math.sqrt(t2)
-        a = math.sin(t) / t
-        b = (1.0 - math.cos(t)) / t2
+        return (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0)),
+                0.5 - t2 / 24.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0)))  # fmt: skip
+    t = math.sqrt(t2)
+    return math.sin(t) / t, (1.0 - math.cos(t)) / t2
+
+
+@jit
+def exp_so3(theta):
+    """Rodrigues' formula (K1): exp(hat(theta)) as a 9-tuple."""
+    a, b = rodrigues_coefficients(theta)
     x, y, z = theta
     xx, yy, zz, xy, xz, yz = x * x, y * y, z * z, x * y, x * z, y * z
     return (
@@ -270,6 +278,32 @@ def exp_so3(theta):
         a * x + b * yz,
         1.0 - b * (xx + yy),
     )
+
+
+@jit(inline="always")
+def rotate_left(theta, v):
+    """exp(hat(theta)) v without forming the matrix: v + a theta x v + b theta x (theta x v)."""
+    a, b = rodrigues_coefficients(theta)
+    tv = cross(theta, v)
+    ttv = cross(theta, tv)
+    return (v[0] + a * tv[0] + b * ttv[0], v[1] + a * tv[1] + b * ttv[1], v[2] + a * tv[2] + b * ttv[2])
+
+
+@jit
+def rotate_right(R, theta):
+    """R exp(hat(theta)) (9-tuples) without forming the exponential: row r of R hat(theta) is
+    R_r x theta, so each row becomes R_r + a (R_r x theta) + b ((R_r x theta) x theta)."""
+    a, b = rodrigues_coefficients(theta)
+    r0 = (R[0], R[1], R[2])
+    r1 = (R[3], R[4], R[5])
+    r2 = (R[6], R[7], R[8])
+    c0, c1, c2 = cross(r0, theta), cross(r1, theta), cross(r2, theta)
+    d0, d1, d2 = cross(c0, theta), cross(c1, theta), cross(c2, theta)
+    return (
+        r0[0] + a * c0[0] + b * d0[0], r0[1] + a * c0[1] + b * d0[1], r0[2] + a * c0[2] + b * d0[2],
+        r1[0] + a * c1[0] + b * d1[0], r1[1] + a * c1[1] + b * d1[1], r1[2] + a * c1[2] + b * d1[2],
+        r2[0] + a * c2[0] + b * d2[0], r2[1] + a * c2[1] + b * d2[1], r2[2] + a * c2[2] + b * d2[2],
+    )  # fmt: skip
 
 
 @jit(inline="always")

@@ -30,12 +30,10 @@ class ParameterError(ValueError):
 class PlantParams(NamedTuple):
     """Everything the plant kernels need (SI units; n = number of quadrotors).
 
-    Vectors and matrices are tuples, not arrays: a 3x3 matrix is a row-major 9-tuple, per-quad
-    values are n-tuples. A tuple of floats carries no reference count, so passing the whole
-    parameter set between compiled functions costs nothing (arrays inside it would cost atomic
-    reference-count updates on every call, which measured 2x on the right-hand side).
-    ``np.asarray(P.rho)`` gives the (n, 3) array. Frames: ``J0``, ``rho`` payload body; ``J``
-    quadrotor body. The X mixer (23) is defined by ``lever`` (= d/sqrt(2)) and ``c_tau``.
+    The payload inertia is a row-major 9-tuple (read in registers by the tuple kernels of
+    :mod:`cable_yaw.geometry`); per-quadrotor values are arrays indexed by quadrotor (a tuple
+    indexed at run time would be copied on every access). Frames: ``J0``, ``rho`` payload body;
+    ``J`` quadrotor body. The X mixer (23) is defined by ``lever`` (= d/sqrt(2)) and ``c_tau``.
     """
 
     n: int
@@ -44,10 +42,10 @@ class PlantParams(NamedTuple):
     m0: float
     J0: tuple  # 9 (row-major 3x3), kg m^2
     J0inv: tuple  # 9
-    m: tuple  # n, kg
-    J: tuple  # n x 9, kg m^2
-    Jinv: tuple  # n x 9
-    rho: tuple  # n x 3, m
+    m: np.ndarray  # (n,), kg
+    J: np.ndarray  # (n, 3, 3), kg m^2
+    Jinv: np.ndarray  # (n, 3, 3)
+    rho: np.ndarray  # (n, 3), m
     l0: float
     k: float
     c: float
@@ -152,10 +150,10 @@ def make_plant_params(cfg: PlantConfig | None = None) -> PlantParams:
         m0=_positive("plant.payload_mass", cfg.payload_mass, "kg"),
         J0=_flat(J0),
         J0inv=_flat(np.linalg.inv(J0)),
-        m=(mq,) * n,
-        J=(_flat(Jq),) * n,
-        Jinv=(_flat(np.linalg.inv(Jq)),) * n,
-        rho=tuple(tuple(float(v) for v in r) for r in rho),
+        m=np.full(n, mq),
+        J=np.repeat(Jq[None], n, axis=0),
+        Jinv=np.repeat(np.linalg.inv(Jq)[None], n, axis=0),
+        rho=rho,
         l0=_positive("plant.cable_length", cfg.cable_length, "m"),
         k=_positive("plant.cable_stiffness", cfg.cable_stiffness, "N/m"),
         c=_positive("plant.cable_damping", cfg.cable_damping, "N s/m", allow_zero=True),

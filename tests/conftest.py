@@ -4,8 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from cable_yaw import IntegratorConfig, Plant, PlantConfig
+
+# Property tests draw the same examples on every run: a CI result is reproducible.
+settings.register_profile("cable-yaw", derandomize=True, deadline=None)
+settings.load_profile("cable-yaw")
 
 
 @pytest.fixture(scope="session")

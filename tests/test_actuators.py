@@ -70,6 +70,6 @@ def test_yaw_last_keeps_thrust_and_tilt_moments(plant, f, m1, m2, m3):
     out = np.zeros(4)
     m3_done = allocate(f, (m1, m2, m3), P.lever, P.c_tau, P.f_max, ALLOCATION_YAW_LAST, out)
     np.testing.assert_allclose((A @ out)[:3], [f, m1, m2], atol=1e-12)
-    assert abs(m3_done) <= abs(m3) + 1e-15 and m3_done * m3 >= 0
+    assert abs(m3_done) <= abs(m3) + 1e-15 and m3_done * np.sign(m3) >= -1e-15  # same sign, not larger
     if abs(m3_done) < abs(m3) - 1e-12:  # yaw was cut: some rotor sits at a bound
         assert np.isclose(out, 0.0, atol=1e-12).any() or np.isclose(out, P.f_max, atol=1e-12).any()

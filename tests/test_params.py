@@ -59,7 +59,7 @@ def test_bad_integrator_parameters(change, field):
 
 def test_defaults_are_table_3():
     P = make_plant_params()
-    assert P.n == 4 and P.m0 == 1.87 and P.m == (0.6,) * 4
+    assert P.n == 4 and P.m0 == 1.87 and list(P.m) == [0.6] * 4
     assert P.J0 == (0.5111, 0, 0, 0, 0.0125, 0, 0, 0, 0.5111)
     assert math.isclose(P.lever, 0.15 / math.sqrt(2)) and P.c_tau == 0.015 and P.f_max == 4.0
     assert (P.l0, P.k, P.c, P.tau_m, P.g) == (0.8, 10000.0, 70.0, 0.033, 9.81)

@@ -32,11 +32,13 @@ from cable_yaw.geometry import (
     load3,
     load33,
     madd,
+    mat_from_array,
     matmul,
     matTvec,
     matvec,
     mscale,
     outer,
+    row3,
     scale,
     store3,
     sub,
@@ -82,10 +84,10 @@ def _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy):
         b = quad_base(n, i)
         r = rotor_base(n, i)
         W = load3(y, b + 9)
-        J = P.J[i]
+        J = mat_from_array(P.J[i])
         _, M = rotor_wrench(y[r], y[r + 1], y[r + 2], y[r + 3], P.lever, P.c_tau)
         tau = sub(add(M, (dist[i + 1, 3], dist[i + 1, 4], dist[i + 1, 5])), cross(W, matvec(J, W)))
-        store3(dy, b + 9, matvec(P.Jinv[i], tau))
+        store3(dy, b + 9, matvec(mat_from_array(P.Jinv[i]), tau))
         for j in range(4):
             dy[r + j] = (fcmd[i, j] - y[r + j]) / P.tau_m
 
@@ -100,7 +102,7 @@ def _cable_rates(y, P, dist, acc0, R0, W0v, Wdot0, dy, coriolis):
         w = load3(y, c + 3)
         l = y[c + 6]
         ld = y[c + 7]
-        rho = P.rho[i]
+        rho = row3(P.rho, i)
         a = attachment_acceleration(acc0, R0, W0v, Wdot0, rho)
         F = add(quad_force(y, n, i), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
         T = cable_tension(l, ld, P.k, P.c, P.l0, P.unilateral)
@@ -129,7 +131,7 @@ def _payload_elastic(y, P, dist, tension):
         tension[i] = T
         fi = scale(-T, load3(y, c))  # cable force on the payload, inertial
         F = add(F, fi)
-        Mb = add(Mb, cross(P.rho[i], matTvec(R0, fi)))
+        Mb = add(Mb, cross(row3(P.rho, i), matTvec(R0, fi)))
     J0 = P.J0
     Wdot0 = matvec(P.J0inv, sub(Mb, cross(W0v, matvec(J0, W0v))))
     return scale(1.0 / P.m0, F), Wdot0
@@ -157,7 +159,7 @@ def _payload_rigid_coupled(y, P, dist, tension):
         q = load3(y, c)
         w = load3(y, c + 3)
         m = P.m[i]
-        rho = P.rho[i]
+        rho = row3(P.rho, i)
         s = cross(rho, matTvec(R0, q))
         A = madd(A, mscale(m, outer(q, q)))
         B = madd(B, mscale(m, outer(q, s)))
@@ -176,7 +178,7 @@ def _payload_rigid_coupled(y, P, dist, tension):
         c = cable_base(i)
         q = load3(y, c)
         w = load3(y, c + 3)
-        a = attachment_acceleration(acc0, R0, W0v, Wdot0, P.rho[i])
+        a = attachment_acceleration(acc0, R0, W0v, Wdot0, row3(P.rho, i))
         F = add(quad_force(y, n, i), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
         tension[i] = P.m[i] * (dot(q, a) + y[c + 6] * dot(w, w)) - dot(q, F)
     return acc0, Wdot0

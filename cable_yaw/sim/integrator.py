@@ -25,13 +25,12 @@ from cable_yaw.geometry import (
     dexpinv_left,
     dexpinv_right,
     dot,
-    exp_so3,
     load3,
     load33,
-    matmul,
-    matvec,
     norm,
     orthonormalize,
+    rotate_left,
+    rotate_right,
     scale,
     store3,
     store33,
@@ -74,14 +73,15 @@ def _group(n, g):
 
 @jit
 def _move_groups(y, ys, theta, n):
-    """ys group slots <- the group elements of y moved by the increments theta (G, 3)."""
-    for g in range(2 * n + 1):
-        slot, _, left = _group(n, g)
-        E = exp_so3((theta[g, 0], theta[g, 1], theta[g, 2]))
-        if left:
-            store3(ys, slot, matvec(E, load3(y, slot)))
-        else:
-            store33(ys, slot, matmul(load33(y, slot), E))
+    """ys group slots <- the group elements of y moved by the increments theta (G, 3):
+    R0 and the quadrotor attitudes from the right, the cable directions from the left."""
+    store33(ys, R0, rotate_right(load33(y, R0), (theta[0, 0], theta[0, 1], theta[0, 2])))
+    for i in range(n):
+        c = cable_base(i)
+        store3(ys, c, rotate_left((theta[1 + i, 0], theta[1 + i, 1], theta[1 + i, 2]), load3(y, c)))
+        b = quad_base(n, i)
+        g = 1 + n + i
+        store33(ys, b, rotate_right(load33(y, b), (theta[g, 0], theta[g, 1], theta[g, 2])))
 
 
 @jit
