@@ -55,3 +55,144 @@ class IntegratorConfig:
         "rkmk4"  # "rkmk4" (Munthe-Kaas RK4 on the groups) | "rk4_projected" (embedded RK4 + projection)
     )
     step: float = 0.002  # h, s (500 Hz)
+
+
+# --------------------------------------------------------------------------------------------
+# Closed loop: controller, gains, scenario, run (equations.md §5-§13; options of §15/§16)
+# --------------------------------------------------------------------------------------------
+
+CONTROLLERS = ("dygc", "gc")
+ALLOCATIONS = ("clip", "yaw_last")
+YAW_ANTIWINDUP = ("none", "conditional")
+PAYLOAD_ATT_GAINS = ("inertia_scaled", "moment", "per_axis")
+CABLE_FF = ("fd", "rot", "zero")
+ATT_FF = ("fd", "zero")
+ACCEL_SOURCES = ("pred", "oracle")
+PARALLEL_DISTURBANCE = ("projected", "full")
+GC_INTEGRAL_WEIGHT = ("scalar", "separated")
+ESTIMATOR_X0_SCALING = ("over_m0", "times_m0")
+PREP_MODES = ("smooth", "literal")
+VIEWPOINT_FROM = ("actual", "desired")
+
+
+@dataclass
+class GainsConfig:
+    """Table 4 (equations.md §12b). Names follow the paper: k_x0 -> kx0, k_xdot0 -> kv0, ..."""
+
+    kx0: float = 15.0  # (26), 1/s^2
+    kv0: float = 8.0  # (26), 1/s
+    hx0: float = 0.5  # (43)
+    cx0: float = 0.5  # (43), (45), 1/s
+    kR0: Any = field(default_factory=lambda: [5.5, 5.5, 2.75])  # (28), body x, y, z (yaw halved, paper)
+    kW0: Any = field(default_factory=lambda: [2.0, 2.0, 2.0])  # (28)
+    hR0: float = 0.5  # (44)
+    cR0: float = 1.0  # (44), (45), 1/s
+    kq: float = 30.0  # (37), 1/s^2
+    kw: float = 30.0  # (37), 1/s
+    hxi: float = 1.0  # (45)
+    cq: float = 0.5  # (45), 1/s
+    kb: float = 2.5  # (50); GC k_R(1,1), (2,2), N m/rad
+    kwb: float = 0.5  # (50); GC k_Omega(1,1), (2,2), N m s/rad
+    kIb: float = 0.02  # (50); GC k_I(1,1), (2,2)
+    cIb: float = 1.0  # (49); GC c (62), 1/s
+    ky: float = 0.3  # (55); GC k_R(3,3), N m/rad
+    kwy: float = 0.3  # (55); GC k_Omega(3,3), N m s/rad
+    kIy: float = 5.0  # (55); GC k_I(3,3)
+    cIy: float = 3.0  # (54), 1/s
+
+
+@dataclass
+class ControllerConfig:
+    """Attitude controller choice and every ambiguous reading of the controller (§15)."""
+
+    name: str = "dygc"  # "dygc" (S2 x S1, §8) | "gc" (SO(3) PID, §9)
+    allocation: str = "yaw_last"  # §16 reading (paper-literal: "clip"); Q13
+    yaw_antiwindup: str = "conditional"  # §16 reading (paper-literal: "none"); Q26
+    payload_att_gains: str = "inertia_scaled"  # Q1 reading (literal: "moment"); "per_axis": y gains / 10
+    cable_ff: str = "fd"  # omega_d, omega_d' source (§5.6): filtered finite differences | "rot" | "zero"
+    att_ff: str = "fd"  # b3d', b3d'', Omega_d, Omega_d' source (§8.1): filtered finite differences | "zero"
+    tau_f: float = 0.1  # s, time constant of the filtered finite differences (Q3)
+    accel_source: str = "pred"  # a_i (36): closed-loop prediction (Q11) | "oracle" (plant accel)
+    parallel_disturbance: str = "projected"  # Q8: q q^T Delta_xi in (26), (28) | "full"
+    gc_integral_weight: str = "scalar"  # Q14: c = c_Ib (literal) | "separated": diag(c_Ib, c_Ib, c_Iy)
+    estimator_x0_scaling: str = "over_m0"  # Q9: h_x0 / m0 in (43) | "times_m0"
+
+
+@dataclass
+class TrajectoryConfig:
+    """Figure-eight (56)/(57) with the preparatory phase of §11.3."""
+
+    name: str = "slow"  # label only: "slow" (56) | "fast" (57)
+    period: float = 20.0  # T, s (20 slow, 10 fast)
+    amplitude_x: float = 3.0  # A, m
+    amplitude_y: float = 4.0  # B, m
+    altitude: float = 1.0  # h0, m (z = -h0, e3 down)
+    prep: str = "smooth"  # §11.3: "smooth" (C^3, reading) | "literal" (uniform acceleration, C^1)
+    ascent_time: float = 5.0  # s
+    hover_time: float = 5.0  # s
+    accel_time: float = 12.0  # T_a, s
+    blend_time: float = 2.0  # T_b, s (smooth prep only)
+
+
+@dataclass
+class HeadingConfig:
+    """Heading commands b1d (§11.4): along the payload heading until the yaw switch, then toward
+    each quadrotor's viewpoint."""
+
+    # V_i (x, y) in m, inertial; one per quadrotor (Q19 assumption: Figure 5 is not available)
+    viewpoints: Any = field(default_factory=lambda: [[-6.0, 0.0], [0.0, 2.0], [0.0, -2.0], [6.0, 0.0]])
+    viewpoint_from: str = "actual"  # Q20: quadrotor position used: "actual" | "desired"
+    min_distance: float = 0.1  # m; closer than this the last b1d is held
+
+
+@dataclass
+class DisturbanceConfig:
+    """Disturbances (59), §11.5: on at tau >= start, argument tau - start."""
+
+    enabled: bool = True
+    start: float = 5.0  # s
+    scale: float = 1.0  # multiplies every disturbance (for sweeps)
+    # leading sign of each constant term (Q21: unrecoverable, "+" assumed), per component x, y, z
+    sign_payload_force: Any = field(default_factory=lambda: [1.0, 1.0, 1.0])
+    sign_payload_moment: Any = field(default_factory=lambda: [1.0, 1.0, 1.0])
+    sign_quad_force: Any = field(default_factory=lambda: [1.0, 1.0, 1.0])
+    sign_quad_moment: Any = field(default_factory=lambda: [1.0, 1.0, 1.0])
+
+
+@dataclass
+class DivergenceConfig:
+    """A run stops as diverged when any of these is exceeded (§4.3 guard and issue 3)."""
+
+    max_tilt_deg: float = 90.0  # payload or quadrotor tilt from level
+    cable_length_min: float = 0.5  # x l0
+    cable_length_max: float = 1.5  # x l0
+    max_payload_error: float = 5.0  # m, |x0 - x0d|
+
+
+@dataclass
+class SimConfig:
+    t_end: float = 150.0  # s after the yaw switch (t = 0 at the start of lap 2), §11.7
+    log_hz: float = 100.0  # samples per second in run.h5 (divides 1/h)
+    cooperative_hz: float = 100.0  # §10 cooperative layer and estimators
+    attitude_hz: float = 500.0  # Q2 reading (paper-literal: 100)
+    integrator: IntegratorConfig = field(default_factory=IntegratorConfig)
+    divergence: DivergenceConfig = field(default_factory=DivergenceConfig)
+
+
+@dataclass
+class EvalConfig:
+    window: Any = field(default_factory=lambda: [0.0, 150.0])  # [t_start, t_end] s after the yaw switch
+
+
+@dataclass
+class RunConfig:
+    """The whole resolved configuration of one run (what Hydra composes from conf/)."""
+
+    plant: PlantConfig = field(default_factory=PlantConfig)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    gains: GainsConfig = field(default_factory=GainsConfig)
+    traj: TrajectoryConfig = field(default_factory=TrajectoryConfig)
+    heading: HeadingConfig = field(default_factory=HeadingConfig)
+    disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    eval: EvalConfig = field(default_factory=EvalConfig)

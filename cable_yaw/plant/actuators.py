@@ -18,9 +18,8 @@ import numpy as np
 
 from cable_yaw._jit import jit
 
-ALLOCATION_CLIP = 0  # per-rotor clipping to [0, f_max] (paper-literal)
+ALLOCATION_CLIP = 0  # index in config.ALLOCATIONS; per-rotor clipping to [0, f_max] (paper-literal)
 ALLOCATION_YAW_LAST = 1  # f, M1, M2 first, then the largest feasible fraction of M3 (§15 Q13, §16)
-ALLOCATIONS = ("clip", "yaw_last")
 
 # Sign pattern of the mixer rows M1, M2, M3 per rotor (the f row is all ones).
 _S1 = (-1.0, -1.0, 1.0, 1.0)
