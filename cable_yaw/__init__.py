@@ -1,17 +1,56 @@
 """cable-yaw: cooperative cable-suspended payload transport with decoupled-yaw quadrotor control.
 
-Public API (no Hydra needed): :class:`Plant` (build, initialise, step, simulate),
-:class:`PlantConfig`, :class:`IntegratorConfig`, :func:`make_plant_params`, :class:`ParameterError`.
+Public API:
+
+* closed loop: ``cfg = compose(["controller=gc", "traj=fast"])`` (Hydra's composition of
+  ``conf/``, or build a :class:`RunConfig` by hand), ``result = simulate(cfg)`` (in memory:
+  ``result.status``, ``result.metrics``, ``result.datasets``), ``log = load_run("run.h5")``;
+* the plant alone (no Hydra): :class:`Plant` (build, initialise, step, simulate),
+  :class:`PlantConfig`, :class:`IntegratorConfig`, :func:`make_plant_params`;
+* :class:`ParameterError` for every invalid parameter.
 """
 
-from cable_yaw.config import IntegratorConfig, PlantConfig
+from importlib.metadata import PackageNotFoundError, version
+
+from cable_yaw.config import IntegratorConfig, PlantConfig, RunConfig
 from cable_yaw.params import ParameterError, PlantParams, make_plant_params, make_step_params
 from cable_yaw.plant.state import StateView, hover_state, state_size
 from cable_yaw.sim.plant_sim import OpenLoopResult, Plant
 
-__version__ = "0.1.0"
+try:
+    __version__ = version("cable-yaw")
+except PackageNotFoundError:  # running from a source tree that was not installed
+    __version__ = "0+unknown"
+
+
+def compose(overrides: list[str] | None = None) -> RunConfig:
+    """The typed run config that ``cable-yaw run OVERRIDES`` would use."""
+    from cable_yaw.cli import compose as _compose
+
+    return _compose(overrides)
+
+
+def simulate(cfg: RunConfig):
+    """Validate and run one closed-loop simulation in memory; returns a RunResult with the
+    log's datasets, attributes and metrics (nothing is written)."""
+    from cable_yaw.sim.runner import finish, prepare
+    from cable_yaw.sim.runner import simulate as _simulate
+
+    return finish(_simulate(prepare(cfg)))
+
+
+def load_run(path):
+    """Open a finished ``run.h5`` (read-only); see :mod:`cable_yaw.io.runlog`."""
+    from cable_yaw.io.runlog import load_run as _load_run
+
+    return _load_run(path)
+
 
 __all__ = [
+    "RunConfig",
+    "compose",
+    "load_run",
+    "simulate",
     "IntegratorConfig",
     "OpenLoopResult",
     "ParameterError",

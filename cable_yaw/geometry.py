@@ -93,6 +93,26 @@ def perp(q, a):
     return axpy(-dot(q, a), q, a)
 
 
+@jit(inline="always")
+def normalize(a):
+    """a / |a| (the caller guarantees a != 0)."""
+    return scale(1.0 / norm(a), a)
+
+
+@jit
+def log_so3(m):
+    """vee(log R) of a rotation 9-tuple: the rotation vector theta with exp(hat(theta)) = R, for
+    |theta| < pi. theta = phi / (2 sin phi) vee(R - R^T), cos phi = (tr R - 1)/2 (series near 0)."""
+    c = min(1.0, max(-1.0, 0.5 * (m[0] + m[4] + m[8] - 1.0)))
+    phi = math.acos(c)
+    w = (m[7] - m[5], m[2] - m[6], m[3] - m[1])
+    if phi < SMALL_ANGLE:
+        k = 0.5 + phi * phi / 12.0
+    else:
+        k = 0.5 * phi / math.sin(phi)
+    return scale(k, w)
+
+
 # --------------------------------------------------------------------------------------------
 # 3x3 matrices as row-major 9-tuples
 # --------------------------------------------------------------------------------------------

@@ -1,0 +1,5 @@
+"""Analysis of logged runs: the metrics of ``equations.md`` §13."""
+
+from cable_yaw.analysis.metrics import compute_errors, compute_metrics
+
+__all__ = ["compute_errors", "compute_metrics"]

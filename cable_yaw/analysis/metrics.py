@@ -1,0 +1,159 @@
+"""Run metrics (``equations.md`` §13) computed from the logged arrays only.
+
+:func:`compute_metrics` takes a :class:`~cable_yaw.io.runlog.RunLog` (``load_run("run.h5")``) or
+the dict of arrays given to :func:`~cable_yaw.io.runlog.write_run` together with its root
+attributes, so any later tool reproduces ``metrics.json`` from ``run.h5`` exactly.
+
+Definitions. RMS(x) = sqrt(mean(x²)) over the evaluation samples: those with
+t0 <= t <= t1 (inclusive, with a tolerance of :data:`WINDOW_TOL` = 1 ns against rounding of the
+logged time), restricted to samples whose errors and rotor commands are finite (a diverged log
+may end in NaN rows; a completed log never has any). Angles are converted to degrees before
+squaring. The error signals are the logged ``errors/*`` datasets, (64) and (65).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import yaml
+
+from cable_yaw.io.runlog import ERROR_PATHS, RunLog, RunLogError, compute_errors
+
+__all__ = ["DEFAULT_ROTOR_THRUST_MAX", "SATURATION_TOL", "WINDOW_TOL", "compute_errors", "compute_metrics"]
+
+#: f_max used when the config attribute has no ``plant.rotor_thrust_max``, N per rotor.
+DEFAULT_ROTOR_THRUST_MAX = 4.0
+#: A rotor command within this distance of 0 or f_max counts as saturated, N.
+SATURATION_TOL = 1e-9
+#: Tolerance on the window bounds, s (far below the sample spacing; absorbs float rounding of t).
+WINDOW_TOL = 1e-9
+
+_USED = (*ERROR_PATHS, "quadrotors/rotor_thrust_command")
+
+
+def _config_dict(config: Any) -> dict[str, Any]:
+    if config is None:
+        return {}
+    if isinstance(config, str | bytes):
+        config = yaml.safe_load(config)
+    return dict(config) if isinstance(config, Mapping) else {}
+
+
+def _lookup(config: Mapping[str, Any], dotted: str) -> Any:
+    node: Any = config
+    for part in dotted.split("."):
+        if not isinstance(node, Mapping) or part not in node:
+            return None
+        node = node[part]
+    return node
+
+
+def _rms(x: np.ndarray) -> np.ndarray:
+    """sqrt(mean(x², axis 0)); x has at least one row."""
+    return np.sqrt(np.mean(np.square(x), axis=0))
+
+
+def _floats(x: np.ndarray) -> list[float]:
+    return [float(v) for v in np.atleast_1d(x)]
+
+
+def compute_metrics(
+    source: RunLog | Mapping[str, Any],
+    window: tuple[float, float] | list[float] | None = None,
+    *,
+    attrs: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
+    """The metrics of one run (§13), as a JSON-ready dict.
+
+    ``source``: a :class:`RunLog`, or a dict of schema-path -> array (``errors/*`` are built with
+    :func:`compute_errors` when absent) together with ``attrs`` (the root attributes: ``status``,
+    ``status_time``, ``config`` as a mapping or YAML text). ``window`` = (t0, t1) in s of t (time
+    from the yaw switch); default the config's ``eval.window``.
+
+    Keys: ``status``, ``status_time`` [s], ``eval_window`` [t0, t1] [s],
+    ``payload_position_rmse`` [x, y, z] [m] (inertial), ``payload_tilt_rmse_deg``,
+    ``payload_heading_rmse_deg``, ``quadrotor_tilt_rmse_deg`` [n], ``quadrotor_heading_rmse_deg``
+    [n], ``cable_swing_rms_deg_worst`` (max over cables of the per-cable RMS),
+    ``cable_swing_max_deg`` (max over cables and window samples), ``min_tension`` [N] (over the
+    whole run), ``max_rotor_saturation_fraction`` (max over quadrotors of the fraction of window
+    samples in which any rotor command is within 1e-9 N of 0 or of f_max =
+    ``plant.rotor_thrust_max``, default 4.0 N), ``samples_in_window``. Values that need window
+    samples are ``None`` (lists of ``None``) when the window holds none.
+    """
+    if isinstance(source, RunLog):
+        attrs = source.attrs
+
+        def get(name: str) -> np.ndarray:
+            return source[name]
+    else:
+        if attrs is None:
+            raise RunLogError("compute_metrics: a dict of datasets needs attrs (status, status_time, config)")
+        data = {(k[1:] if k.startswith("/") else k): v for k, v in source.items()}
+        if not all(p in data for p in ERROR_PATHS):
+            data.update(compute_errors(data))
+
+        def get(name: str) -> np.ndarray:
+            if name not in data:
+                raise RunLogError(f"compute_metrics: dataset '{name}' is missing")
+            return np.asarray(data[name], dtype=np.float64)
+
+    config = _config_dict(attrs.get("config"))
+    if window is None:
+        window = _lookup(config, "eval.window")
+        if window is None:
+            raise RunLogError("compute_metrics: no window given and the config has no eval.window")
+    t0, t1 = (float(w) for w in window)
+    if not (np.isfinite(t0) and np.isfinite(t1) and t0 <= t1):
+        raise RunLogError(f"compute_metrics: window must be finite with t0 <= t1, got {[t0, t1]}")
+    f_max = _lookup(config, "plant.rotor_thrust_max")
+    f_max = DEFAULT_ROTOR_THRUST_MAX if f_max is None else float(f_max)
+
+    t = get("time")
+    N = t.shape[0]
+    finite_rows = np.ones(N, dtype=bool)
+    for name in _USED:
+        finite_rows &= np.isfinite(get(name).reshape(N, -1)).all(axis=1)
+    sel = (t >= t0 - WINDOW_TOL) & (t <= t1 + WINDOW_TOL) & finite_rows
+    count = int(np.count_nonzero(sel))
+
+    tension = get("cables/tension")
+    tension = tension[np.isfinite(tension)]
+    n = int(get("cables/tension").shape[1])
+
+    out: dict[str, Any] = {
+        "status": str(attrs["status"]),
+        "status_time": float(attrs["status_time"]),
+        "eval_window": [t0, t1],
+    }
+    if count == 0:
+        out |= {
+            "payload_position_rmse": [None] * 3,
+            "payload_tilt_rmse_deg": None,
+            "payload_heading_rmse_deg": None,
+            "quadrotor_tilt_rmse_deg": [None] * n,
+            "quadrotor_heading_rmse_deg": [None] * n,
+            "cable_swing_rms_deg_worst": None,
+            "cable_swing_max_deg": None,
+        }
+    else:
+        swing = np.degrees(get("errors/cable_swing")[sel])
+        out |= {
+            "payload_position_rmse": _floats(_rms(get("errors/payload_position")[sel])),
+            "payload_tilt_rmse_deg": float(_rms(np.degrees(get("errors/payload_tilt")[sel]))),
+            "payload_heading_rmse_deg": float(_rms(np.degrees(get("errors/payload_heading")[sel]))),
+            "quadrotor_tilt_rmse_deg": _floats(_rms(np.degrees(get("errors/quadrotor_tilt")[sel]))),
+            "quadrotor_heading_rmse_deg": _floats(_rms(np.degrees(get("errors/quadrotor_heading")[sel]))),
+            "cable_swing_rms_deg_worst": float(np.max(_rms(swing))),
+            "cable_swing_max_deg": float(np.max(swing)),
+        }
+    out["min_tension"] = float(np.min(tension)) if tension.size else None
+    if count == 0:
+        out["max_rotor_saturation_fraction"] = None
+    else:
+        f = get("quadrotors/rotor_thrust_command")[sel]  # (Nw, n, 4) N
+        saturated = (np.abs(f) <= SATURATION_TOL) | (np.abs(f - f_max) <= SATURATION_TOL)
+        out["max_rotor_saturation_fraction"] = float(np.max(np.mean(saturated.any(axis=2), axis=0)))
+    out["samples_in_window"] = count
+    return out

@@ -1,0 +1,199 @@
+"""The command line: ``cable-yaw run [overrides]`` (a Hydra app; ``-m`` for multirun).
+
+Hydra lives here and nowhere else. Before Hydra starts, every job of the command (one, or each
+combination of a sweep) is composed and validated, so a bad input is refused with one line naming
+the field and what is allowed, exit status 2, and no output directory. Each job then turns the
+composed config into the plain :class:`~cable_yaw.config.RunConfig` and hands it to the runner.
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import hydra
+from hydra.core.config_store import ConfigStore
+from hydra.core.hydra_config import HydraConfig
+from hydra.errors import HydraException
+from omegaconf import DictConfig, OmegaConf
+from omegaconf.errors import OmegaConfBaseException
+
+from cable_yaw.config import RunConfig
+from cable_yaw.params import ParameterError
+
+CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
+USAGE = """usage: cable-yaw COMMAND [ARGS]
+
+commands:
+  run [-m] [OVERRIDES]   simulate one run (or, with -m, a Hydra multirun sweep); writes run.h5 and
+                         metrics.json in the run's output directory. Examples:
+                           cable-yaw run controller=dygc traj=fast
+                           cable-yaw run -m controller=gc,dygc gains.ky=0.1,0.3,1
+                         Hydra's own flags work too: --cfg job, --help, hydra.run.dir=DIR.
+"""
+
+ConfigStore.instance().store(name="run_schema", node=RunConfig)
+
+
+class UsageError(Exception):
+    """A bad command line or config, reported as one line with exit status 2."""
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return text or exc.__class__.__name__
+
+
+def compose(overrides: list[str] | None = None) -> RunConfig:
+    """The typed run config for a list of Hydra overrides (the notebook entry point)."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = hydra_compose(config_name="config", overrides=list(overrides or []))
+    return to_run_config(cfg)
+
+
+def to_run_config(cfg: DictConfig) -> RunConfig:
+    """The composed Hydra config (resolved, without the hydra node) as a RunConfig dataclass."""
+    cfg = cfg.copy()
+    with_hydra = "hydra" in cfg
+    if with_hydra:
+        OmegaConf.set_struct(cfg, False)
+        cfg.pop("hydra")
+    return OmegaConf.to_object(cfg)
+
+
+def _expand_sweep(overrides: list[str]) -> list[list[str]]:
+    """Every job's override list of a multirun, as Hydra's basic sweeper would run them."""
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parsed = OverridesParser.create().parse_overrides(overrides)
+    batches = BasicSweeper.split_arguments(parsed, None)
+    return [job for batch in batches for job in batch]
+
+
+def _check_writable(run_dir: str, field: str) -> None:
+    """Refuse an output directory that cannot be created: probe its nearest existing ancestor
+    with a temporary directory (permission bits alone do not tell, e.g. for root or /proc)."""
+    p = Path(run_dir).resolve()
+    while not p.exists():
+        p = p.parent
+    try:
+        tempfile.TemporaryDirectory(dir=p).cleanup()
+    except OSError:
+        raise UsageError(f"{field} = {run_dir!r}: the output directory cannot be created in {p}") from None
+
+
+def validate(overrides: list[str], multirun: bool) -> int:
+    """Compose and validate every job before anything runs; returns the number of jobs."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+
+    from cable_yaw.sim.runner import prepare
+
+    try:
+        jobs = _expand_sweep(overrides) if multirun else [overrides]
+    except (HydraException, OmegaConfBaseException, ValueError) as exc:
+        raise UsageError(_one_line(exc)) from None
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        for job in jobs:
+            try:
+                cfg = hydra_compose(config_name="config", overrides=job, return_hydra_config=True)
+                run_dir = cfg.hydra.sweep.dir if multirun else cfg.hydra.run.dir
+                prepare(to_run_config(cfg))
+            except (HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
+                raise UsageError(_one_line(exc)) from None
+            _check_writable(str(run_dir), "hydra.sweep.dir" if multirun else "hydra.run.dir")
+    return len(jobs)
+
+
+@hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
+def _hydra_run(cfg: DictConfig) -> str:
+    from cable_yaw.sim.runner import prepare, run
+
+    hc = HydraConfig.get()
+    out_dir = Path(hc.runtime.output_dir)
+    overrides = list(hc.overrides.task)
+    try:
+        pp = prepare(to_run_config(cfg))
+    except ParameterError as exc:  # validated before Hydra started; kept for direct Hydra use
+        _remove_hydra_dir(out_dir)
+        print(f"cable-yaw: error: {exc}", file=sys.stderr)
+        sys.exit(2)
+    multirun = hc.mode is not None and str(hc.mode).endswith("MULTIRUN")
+    result = run(
+        pp, out_dir, overrides=overrides, config_yaml=OmegaConf.to_yaml(to_cfg_node(cfg)), show=not multirun
+    )
+    if multirun:
+        print(f"[{hc.job.num}] {' '.join(overrides)}: {result.status} ({out_dir})")
+    return result.status
+
+
+def to_cfg_node(cfg: DictConfig) -> DictConfig:
+    node = OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"])
+    OmegaConf.resolve(node)
+    return node
+
+
+def _remove_hydra_dir(out_dir: Path) -> None:
+    """Remove what Hydra created for a refused job (its .hydra folder, then the folder if empty)."""
+    shutil.rmtree(out_dir / ".hydra", ignore_errors=True)
+    try:
+        out_dir.rmdir()
+    except OSError:
+        pass
+
+
+def _cmd_run(args: list[str]) -> int:
+    multirun = "-m" in args or "--multirun" in args
+    hydra_flags = {
+        "-m",
+        "--multirun",
+        "--cfg",
+        "-c",
+        "--help",
+        "-h",
+        "--hydra-help",
+        "--info",
+        "-i",
+        "--resolve",
+    }
+    if any(a in ("--help", "-h", "--hydra-help") for a in args):
+        sys.argv = ["cable-yaw run", *args]
+        _hydra_run()
+        return 0
+    overrides = [a for a in args if a not in hydra_flags and not a.startswith("--")]
+    if "--cfg" in args or "-c" in args:  # `--cfg job PACKAGE`: its values are not overrides
+        i = args.index("--cfg") if "--cfg" in args else args.index("-c")
+        overrides = [a for a in overrides if a not in args[i + 1 : i + 3] or "=" in a]
+    try:
+        validate(overrides, multirun)
+    except UsageError as exc:
+        print(f"cable-yaw: error: {exc}", file=sys.stderr)
+        return 2
+    sys.argv = ["cable-yaw run", *args]
+    try:
+        _hydra_run()
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help", "help"):
+        print(USAGE)
+        return 0 if argv else 2
+    cmd, rest = argv[0], argv[1:]
+    if cmd == "run":
+        return _cmd_run(rest)
+    print(f"cable-yaw: error: unknown command {cmd!r}; allowed: run (see cable-yaw --help)", file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,48 @@
+"""Attitude layer (500 Hz by default, §10): thrust magnitude, DYGC or GC moment, allocation.
+
+f_i = -u_i . b3_i (22) with the current b3 and the held u_i; the moment from the selected
+controller; rotor commands from the allocation (M1) with per-rotor clipping or yaw-last; the
+integrals by forward Euler, with the conditional yaw anti-windup of Q26 as an option (the yaw
+integral is frozen on updates where the allocation could not deliver the demanded M3).
+"""
+
+from __future__ import annotations
+
+from cable_yaw._jit import jit
+from cable_yaw.control.dygc import dygc_moment
+from cable_yaw.control.gc import gc_moment
+from cable_yaw.control.params import CONTROLLER_GC
+from cable_yaw.geometry import col, dot, load3, load33, mat_from_array, row3
+from cable_yaw.plant.actuators import allocate
+from cable_yaw.plant.state import quad_base
+
+
+@jit
+def attitude_update(y, P, C, CS):
+    """Rotor commands for every quadrotor into ``CS.rotor_cmd`` (n, 4), the demanded moments into
+    ``CS.M_cmd`` (n, 3), and one Euler step of the attitude integrals ``CS.integ``."""
+    n = P.n
+    dt = C.dt_att
+    for i in range(n):
+        b = quad_base(n, i)
+        R = load33(y, b)
+        W = load3(y, b + 9)
+        J = mat_from_array(P.J[i])
+        f = -dot(row3(CS.u, i), col(R, 2))
+        eI = row3(CS.integ, i)
+        Rd = load33(CS.Rd[i], 0)
+        if C.controller == CONTROLLER_GC:
+            M, rate = gc_moment(R, W, J, Rd, row3(CS.Wd, i), row3(CS.Wd_dot, i), eI, C)
+        else:
+            M, rate = dygc_moment(
+                R, W, J, row3(CS.b3d, i), row3(CS.b3d_dot, i), row3(CS.b3d_ddot, i), row3(CS.b1c, i), Rd,
+                row3(CS.Wd, i), row3(CS.Wd_dot, i), eI, C,
+            )  # fmt: skip
+        m3 = allocate(f, M, P.lever, P.c_tau, P.f_max, C.allocation, CS.rotor_cmd[i])
+        for k in range(3):
+            CS.M_cmd[i, k] = M[k]
+        CS.integ[i, 0] += dt * rate[0]
+        CS.integ[i, 1] += dt * rate[1]
+        yaw_saturated = abs(m3 - M[2]) > 1e-12 * (1.0 + abs(M[2]))
+        if not (C.yaw_antiwindup and yaw_saturated):
+            CS.integ[i, 2] += dt * rate[2]

@@ -1,0 +1,56 @@
+"""The scenario (``equations.md`` §11): desired payload trajectory, heading commands, disturbances.
+
+* :mod:`~cable_yaw.scenario.trajectory`: preparatory phase (§11.3) and figure-eight (56)/(57),
+  analytic derivatives to the jerk, payload heading and attitude reference (58).
+* :mod:`~cable_yaw.scenario.heading`: quadrotor heading commands b1d,i (§11.4).
+* :mod:`~cable_yaw.scenario.disturbance`: the disturbances (59) (§11.5).
+
+Each ``make_*_params`` validates a config dataclass of :mod:`cable_yaw.config` and returns a
+``NamedTuple`` for the compiled kernels (or raises :class:`cable_yaw.params.ParameterError`).
+"""
+
+from cable_yaw.scenario.disturbance import (
+    DisturbanceParams,
+    disturbance,
+    disturbance_np,
+    make_disturbance_params,
+)
+from cable_yaw.scenario.heading import (
+    VIEWPOINT_FROM_ACTUAL,
+    VIEWPOINT_FROM_DESIRED,
+    HeadingParams,
+    heading_command,
+    make_heading_params,
+)
+from cable_yaw.scenario.trajectory import (
+    PREP_LITERAL,
+    PREP_SMOOTH,
+    TrajParams,
+    make_traj_params,
+    payload_attitude_reference,
+    payload_heading,
+    payload_reference,
+    sample_payload_reference,
+    t_of_tau,
+)
+
+__all__ = [
+    "PREP_LITERAL",
+    "PREP_SMOOTH",
+    "VIEWPOINT_FROM_ACTUAL",
+    "VIEWPOINT_FROM_DESIRED",
+    "DisturbanceParams",
+    "HeadingParams",
+    "TrajParams",
+    "disturbance",
+    "disturbance_np",
+    "heading_command",
+    "make_disturbance_params",
+    "make_heading_params",
+    "make_traj_params",
+    "payload_attitude_reference",
+    "payload_heading",
+    "payload_reference",
+    "sample_payload_reference",
+    "t_of_tau",
+]

@@ -1,0 +1,72 @@
+"""Heading (yaw) commands b1d,i of the quadrotors (``equations.md`` §11.4).
+
+Until the yaw switch tau0 (start of lap 2) every quadrotor heads along the payload heading psi0d
+(58); from tau0 on, quadrotor i heads horizontally from its position towards its viewpoint V_i
+(the viewpoints are at the quadrotors' own altitude, so only x, y matter). The switch is a step.
+Frames: inertial, e3 down, b1d = (cos psi, sin psi, 0).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from cable_yaw._jit import jit
+from cable_yaw.config import VIEWPOINT_FROM, HeadingConfig
+from cable_yaw.params import _choice, _fail, _positive
+
+VIEWPOINT_FROM_ACTUAL = 0  # x_i is the actual quadrotor position (§11.4, Q20 reading)
+VIEWPOINT_FROM_DESIRED = 1  # x_i is the desired quadrotor position
+
+
+class HeadingParams(NamedTuple):
+    """``viewpoints`` (n, 2) inertial x, y of V_i (m); ``viewpoint_from``
+    (:data:`VIEWPOINT_FROM_ACTUAL` | :data:`VIEWPOINT_FROM_DESIRED`: which quadrotor position the
+    caller passes); ``min_distance`` (m): closer than this to V_i the previous b1d is held."""
+
+    viewpoints: np.ndarray
+    viewpoint_from: int
+    min_distance: float
+
+
+def _viewpoints(value: Any, n: int) -> np.ndarray:
+    allowed = f"must be n = {n} points [x, y] (m), finite"
+    try:
+        V = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        _fail("heading.viewpoints", value, allowed)
+    if V.shape != (n, 2) or not np.all(np.isfinite(V)):
+        _fail("heading.viewpoints", value, allowed)
+    return np.ascontiguousarray(V)
+
+
+def make_heading_params(cfg: HeadingConfig | None = None, n: int = 4) -> HeadingParams:
+    """Validated :class:`HeadingParams` for ``n`` quadrotors from a :class:`HeadingConfig`."""
+    cfg = cfg or HeadingConfig()
+    return HeadingParams(
+        viewpoints=_viewpoints(cfg.viewpoints, n),
+        viewpoint_from=int(_choice("heading.viewpoint_from", cfg.viewpoint_from, VIEWPOINT_FROM)),
+        min_distance=_positive("heading.min_distance", cfg.min_distance, "m"),
+    )
+
+
+@jit(inline="always")
+def heading_command(tau, tau0, psi0d, x_i, i, HP, b1d_prev):
+    """Heading command b1d,i of quadrotor ``i`` (§11.4), a unit inertial 3-tuple.
+
+    ``tau < tau0`` (s): (cos psi0d, sin psi0d, 0) with psi0d (rad) the payload heading (58).
+    ``tau >= tau0``: normalise((I - e3 e3^T)(V_i - x_i)), ``x_i`` the quadrotor position (3-tuple,
+    m, inertial; actual or desired according to ``HP.viewpoint_from``, chosen by the caller); if
+    that horizontal distance is below ``HP.min_distance`` the previous command ``b1d_prev`` is
+    returned unchanged.
+    """
+    if tau < tau0:
+        return (math.cos(psi0d), math.sin(psi0d), 0.0)
+    dx = HP.viewpoints[i, 0] - x_i[0]
+    dy = HP.viewpoints[i, 1] - x_i[1]
+    d = math.sqrt(dx * dx + dy * dy)
+    if d < HP.min_distance:
+        return b1d_prev
+    return (dx / d, dy / d, 0.0)

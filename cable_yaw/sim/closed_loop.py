@@ -1,0 +1,196 @@
+"""The compiled closed loop: cooperative layer, attitude layer, plant step, logging, divergence.
+
+Per plant step k (tau_k = k h):
+1. the disturbances (59) at tau_k, held over the step;
+2. every ``coop_every`` steps the cooperative layer (§5-§7) from the state at tau_k;
+3. every ``att_every`` steps the attitude layer and the allocation (§8-§9) -> rotor commands;
+4. every ``log_every`` steps a log sample: the state at tau_k, the references and commands in
+   force, the disturbances applied, and (after the step's first stage) the tensions at tau_k;
+5. one RKMK4 step of the plant with the rotor commands and disturbances held;
+6. the divergence checks on the new state.
+The loop runs in chunks so that the caller can show progress and catch Ctrl-C between them.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from cable_yaw._jit import jit
+from cable_yaw.control.attitude import attitude_update
+from cable_yaw.control.cooperative import cooperative_update
+from cable_yaw.geometry import add, cross, load3, load33, matvec, row3, scale, sub
+from cable_yaw.plant.actuators import rotor_wrench
+from cable_yaw.plant.state import V0, W0, X0, cable_base, quad_base, rotor_base
+from cable_yaw.scenario.disturbance import disturbance
+from cable_yaw.sim.integrator import step
+
+RUNNING, DIVERGED = 0, 1
+REASONS = (
+    "",
+    "non-finite state",
+    "quadrotor tilt beyond the limit",
+    "payload tilt beyond the limit",
+    "cable length outside the allowed range",
+    "payload position error beyond the limit",
+)
+
+
+class DivergenceLimits(NamedTuple):
+    cos_max_tilt: float  # cos of the largest allowed tilt from level
+    l_min: float  # m
+    l_max: float  # m
+    max_payload_error: float  # m
+
+
+class LogBuffers(NamedTuple):
+    """Preallocated log arrays (N samples, n quadrotors); matrices row-major (…, 9)."""
+
+    tau: np.ndarray  # (N,)
+    x0: np.ndarray  # (N, 3)
+    v0: np.ndarray
+    W0: np.ndarray  # body
+    R0: np.ndarray  # (N, 9)
+    x0d: np.ndarray
+    v0d: np.ndarray
+    R0d: np.ndarray  # (N, 9)
+    Fd: np.ndarray
+    Md: np.ndarray  # body
+    q: np.ndarray  # (N, n, 3)
+    w: np.ndarray
+    qd: np.ndarray
+    l: np.ndarray  # (N, n)
+    ld: np.ndarray
+    T: np.ndarray
+    xq: np.ndarray  # (N, n, 3)
+    vq: np.ndarray
+    Rq: np.ndarray  # (N, n, 9)
+    Rd: np.ndarray
+    Wq: np.ndarray  # body
+    u: np.ndarray
+    b1d: np.ndarray
+    thrust: np.ndarray  # (N, n)
+    moment: np.ndarray  # (N, n, 3) body, produced by the actual rotor thrusts
+    M_cmd: np.ndarray  # body
+    rotor: np.ndarray  # (N, n, 4)
+    rotor_cmd: np.ndarray
+    dist: np.ndarray  # (N, n + 1, 6)
+    est_x0: np.ndarray  # (N, 3)
+    est_R0: np.ndarray  # body
+    est_xi: np.ndarray  # (N, n, 3)
+
+
+def make_log_buffers(N: int, n: int) -> LogBuffers:
+    shapes = {
+        "tau": (N,), "R0": (N, 9), "R0d": (N, 9), "l": (N, n), "ld": (N, n), "T": (N, n), "thrust": (N, n),
+        "Rq": (N, n, 9), "Rd": (N, n, 9), "rotor": (N, n, 4), "rotor_cmd": (N, n, 4), "dist": (N, n + 1, 6),
+    }  # fmt: skip
+    per_quad = {"q", "w", "qd", "xq", "vq", "Wq", "u", "b1d", "moment", "M_cmd", "est_xi"}
+    return LogBuffers(
+        **{f: np.zeros(shapes.get(f, (N, n, 3) if f in per_quad else (N, 3))) for f in LogBuffers._fields}
+    )
+
+
+@jit
+def _log_sample(k, tau, y, P, CS, dist, LB):
+    n = P.n
+    LB.tau[k] = tau
+    for j in range(3):
+        LB.x0[k, j] = y[X0 + j]
+        LB.v0[k, j] = y[V0 + j]
+        LB.W0[k, j] = y[W0 + j]
+        LB.x0d[k, j] = CS.x0d[j]
+        LB.v0d[k, j] = CS.v0d[j]
+        LB.Fd[k, j] = CS.Fd[j]
+        LB.Md[k, j] = CS.Md[j]
+        LB.est_x0[k, j] = CS.est_x0[j]
+        LB.est_R0[k, j] = CS.est_R0[j]
+    for j in range(9):
+        LB.R0[k, j] = y[6 + j]
+        LB.R0d[k, j] = CS.R0d[j]
+    x0, v0, R0, W0v = load3(y, X0), load3(y, V0), load33(y, 6), load3(y, W0)
+    for i in range(n):
+        c = cable_base(i)
+        b = quad_base(n, i)
+        r = rotor_base(n, i)
+        q, w, l, ld = load3(y, c), load3(y, c + 3), y[c + 6], y[c + 7]
+        rho = row3(P.rho, i)
+        xq = sub(add(x0, matvec(R0, rho)), scale(l, q))  # (8)
+        vq = sub(sub(add(v0, matvec(R0, cross(W0v, rho))), scale(ld, q)), scale(l, cross(w, q)))
+        f, M = rotor_wrench(y[r], y[r + 1], y[r + 2], y[r + 3], P.lever, P.c_tau)
+        for j in range(3):
+            LB.q[k, i, j] = q[j]
+            LB.w[k, i, j] = w[j]
+            LB.qd[k, i, j] = CS.qd[i, j]
+            LB.xq[k, i, j] = xq[j]
+            LB.vq[k, i, j] = vq[j]
+            LB.Wq[k, i, j] = y[b + 9 + j]
+            LB.u[k, i, j] = CS.u[i, j]
+            LB.b1d[k, i, j] = CS.b1d[i, j]
+            LB.moment[k, i, j] = M[j]
+            LB.M_cmd[k, i, j] = CS.M_cmd[i, j]
+            LB.est_xi[k, i, j] = CS.est_xi[i, j]
+        for j in range(9):
+            LB.Rq[k, i, j] = y[b + j]
+            LB.Rd[k, i, j] = CS.Rd[i, j]
+        for j in range(4):
+            LB.rotor[k, i, j] = y[r + j]
+            LB.rotor_cmd[k, i, j] = CS.rotor_cmd[i, j]
+        LB.l[k, i] = l
+        LB.ld[k, i] = ld
+        LB.thrust[k, i] = f
+    for i in range(n + 1):
+        for j in range(6):
+            LB.dist[k, i, j] = dist[i, j]
+
+
+@jit
+def _diverged(y, P, lim, payload_error):
+    """Reason code (index into REASONS) of the first violated limit, 0 if none."""
+    for j in range(y.shape[0]):
+        if not math.isfinite(y[j]):
+            return 1
+    for i in range(P.n):
+        if y[quad_base(P.n, i) + 8] < lim.cos_max_tilt:  # b3 . e3 = R[2, 2]
+            return 2
+    if y[6 + 8] < lim.cos_max_tilt:
+        return 3
+    for i in range(P.n):
+        l = y[cable_base(i) + 6]
+        if l < lim.l_min or l > lim.l_max:
+            return 4
+    if payload_error > lim.max_payload_error:
+        return 5
+    return 0
+
+
+@jit
+def run_chunk(s_begin, s_end, y, S, P, C, TP, HP, DP, CS, ws, dist, log_every, LB, n_log, lim):
+    """Advance the closed loop over plant steps [s_begin, s_end). Returns (next step, samples
+    logged so far, status RUNNING or DIVERGED, reason code)."""
+    h = S.h
+    oracle = np.zeros(6)
+    for s in range(s_begin, s_end):
+        tau = s * h
+        disturbance(tau, DP, P.n, dist)
+        if s % C.coop_every == 0:
+            for j in range(3):
+                oracle[j] = ws.k[0, V0 + j]
+                oracle[3 + j] = ws.k[0, W0 + j]
+            cooperative_update(tau, y, P, C, TP, HP, CS, oracle)
+        if s % C.att_every == 0:
+            attitude_update(y, P, C, CS)
+        logging = s % log_every == 0 and n_log < LB.tau.shape[0]
+        if logging:
+            _log_sample(n_log, tau, y, P, CS, dist, LB)
+        step(y, S, P, CS.rotor_cmd, dist, ws)
+        if logging:
+            for i in range(P.n):
+                LB.T[n_log, i] = ws.tension[i]
+            n_log += 1
+        reason = _diverged(y, P, lim, CS.flags[2])
+        if reason != 0:
+            return s + 1, n_log, DIVERGED, reason
+    return s_end, n_log, RUNNING, 0

@@ -1,0 +1,300 @@
+"""The runner: typed config -> validated parameters -> compiled closed loop -> log and metrics.
+
+No Hydra here: :func:`prepare` takes a :class:`~cable_yaw.config.RunConfig` (a plain dataclass,
+or what the CLI turned the composed Hydra config into), validates everything before anything is
+simulated or written, and :func:`simulate` runs it. :func:`run` also writes ``run.h5`` and
+``metrics.json`` atomically into an output directory.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import signal
+import subprocess
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from cable_yaw.analysis.metrics import compute_metrics
+from cable_yaw.config import RunConfig
+from cable_yaw.control.params import ControlParams, make_control_params
+from cable_yaw.control.state import make_ctrl_state
+from cable_yaw.io.runlog import compute_errors, write_json_atomic, write_run
+from cable_yaw.params import PlantParams, StepParams, _fail, _positive, make_plant_params, make_step_params
+from cable_yaw.plant.state import hover_state
+from cable_yaw.scenario.disturbance import make_disturbance_params
+from cable_yaw.scenario.heading import make_heading_params
+from cable_yaw.scenario.trajectory import make_traj_params
+from cable_yaw.sim.closed_loop import (
+    DIVERGED,
+    REASONS,
+    DivergenceLimits,
+    make_log_buffers,
+    run_chunk,
+)
+from cable_yaw.sim.integrator import make_workspace
+
+CHUNK_SECONDS = 1.0  # simulated seconds per compiled call (progress and Ctrl-C granularity)
+
+
+@dataclass
+class Prepared:
+    """Everything a run needs, validated: the config and the kernels' parameter tuples."""
+
+    cfg: RunConfig
+    P: PlantParams
+    S: StepParams
+    C: ControlParams
+    TP: Any
+    HP: Any
+    DP: Any
+    limits: DivergenceLimits
+    log_every: int
+    n_steps: int
+    window: tuple[float, float]
+
+
+@dataclass
+class RunResult:
+    """A finished (completed, diverged or interrupted) run, in memory."""
+
+    status: str
+    status_reason: str
+    status_time: float  # t (s after the yaw switch) of the last simulated instant
+    datasets: dict[str, np.ndarray]
+    prepared: Prepared
+    wall_time_s: float
+    metrics: dict = field(default_factory=dict)
+    attrs: dict = field(default_factory=dict)
+    path: Path | None = None
+
+
+def prepare(cfg: RunConfig) -> Prepared:
+    """Validate the whole config and build the parameter tuples (raises ParameterError)."""
+    P = make_plant_params(cfg.plant)
+    S = make_step_params(cfg.sim.integrator)
+    C = make_control_params(cfg.controller, cfg.gains, cfg.sim, P, S.h)
+    TP = make_traj_params(cfg.traj)
+    HP = make_heading_params(cfg.heading, P.n)
+    DP = make_disturbance_params(cfg.disturbance)
+    t_end = _positive("sim.t_end", cfg.sim.t_end, "s after the yaw switch")
+    log_hz = _positive("sim.log_hz", cfg.sim.log_hz, "Hz")
+    log_every = 1.0 / (log_hz * S.h)
+    if abs(log_every - round(log_every)) > 1e-9 * log_every or round(log_every) < 1:
+        _fail("sim.log_hz", cfg.sim.log_hz, f"must divide the plant rate {1.0 / S.h:g} Hz")
+    d = cfg.sim.divergence
+    max_tilt = _positive("sim.divergence.max_tilt_deg", d.max_tilt_deg, "deg")
+    if max_tilt > 180:
+        _fail("sim.divergence.max_tilt_deg", d.max_tilt_deg, "must lie in (0, 180] deg")
+    l_min = _positive("sim.divergence.cable_length_min", d.cable_length_min, "x l0")
+    l_max = _positive("sim.divergence.cable_length_max", d.cable_length_max, "x l0")
+    if not l_min < 1.0 < l_max:
+        _fail("sim.divergence.cable_length_min", d.cable_length_min, "the range must contain 1 (x l0)")
+    limits = DivergenceLimits(
+        math.cos(math.radians(max_tilt)),
+        l_min * P.l0,
+        l_max * P.l0,
+        _positive("sim.divergence.max_payload_error", d.max_payload_error, "m"),
+    )
+    try:
+        window = tuple(float(v) for v in cfg.eval.window)
+    except (TypeError, ValueError):
+        window = ()
+    if len(window) != 2 or not (-TP.tau0 <= window[0] < window[1] <= t_end):
+        _fail(
+            "eval.window",
+            cfg.eval.window,
+            f"must be [t0, t1] with {-TP.tau0:g} <= t0 < t1 <= sim.t_end = {t_end:g}",
+        )
+    n_steps = int(round((TP.tau0 + t_end) / S.h))
+    return Prepared(cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window)
+
+
+def initial_state(pp: Prepared) -> np.ndarray:
+    """§11.6: the payload level at ground height below the start of the straight line, static
+    cable stretch, level quadrotors at hover thrust."""
+    x0 = np.asarray([pp.TP.x_s, pp.TP.B, 0.0])
+    return hover_state(pp.P, x0=x0)
+
+
+def simulate(pp: Prepared, progress: Callable[[float, float], None] | None = None) -> RunResult:
+    """Run the closed loop. ``progress(t_sim, t_total)`` is called between chunks (simulated
+    seconds since tau = 0). Ctrl-C stops the run between chunks with status ``interrupted``."""
+    P, S = pp.P, pp.S
+    y = initial_state(pp)
+    CS = make_ctrl_state(P.n)
+    ws = make_workspace(P.n)
+    dist = np.zeros((P.n + 1, 6))
+    n_log_max = pp.n_steps // pp.log_every + 1
+    LB = make_log_buffers(n_log_max, P.n)
+    chunk = max(1, int(round(CHUNK_SECONDS / S.h)))
+    s, n_log, status, reason = 0, 0, 0, 0
+    interrupted = False
+    t0 = time.perf_counter()
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        while s < pp.n_steps:
+            try:
+                s, n_log, status, reason = run_chunk(
+                    s, min(s + chunk, pp.n_steps), y, S, P, pp.C, pp.TP, pp.HP, pp.DP, CS, ws, dist,
+                    pp.log_every, LB, n_log, pp.limits,
+                )  # fmt: skip
+            except KeyboardInterrupt:
+                interrupted = True
+                break
+            if progress is not None:
+                progress(s * S.h, pp.n_steps * S.h)
+            if status == DIVERGED:
+                break
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    wall = time.perf_counter() - t0
+    if interrupted:
+        st, why = "interrupted", "interrupted by the user (Ctrl-C)"
+    elif status == DIVERGED:
+        st, why = "diverged", REASONS[reason]
+    else:
+        st, why = "completed", ""
+    datasets = assemble_datasets(LB, n_log, pp)
+    return RunResult(st, why, s * S.h - pp.TP.tau0, datasets, pp, wall)
+
+
+def assemble_datasets(LB, N: int, pp: Prepared) -> dict[str, np.ndarray]:
+    """The log schema's datasets (without /errors/) from the first N samples of the buffers."""
+    n = pp.P.n
+    m3 = lambda a: a[:N].reshape(N, 3, 3)  # noqa: E731
+    mq3 = lambda a: a[:N].reshape(N, n, 3, 3)  # noqa: E731
+    d = LB.dist[:N]
+    return {
+        "time": LB.tau[:N] - pp.TP.tau0,
+        "tau": LB.tau[:N].copy(),
+        "payload/position": LB.x0[:N].copy(),
+        "payload/velocity": LB.v0[:N].copy(),
+        "payload/angular_velocity": LB.W0[:N].copy(),
+        "payload/attitude": m3(LB.R0).copy(),
+        "payload/position_desired": LB.x0d[:N].copy(),
+        "payload/velocity_desired": LB.v0d[:N].copy(),
+        "payload/attitude_desired": m3(LB.R0d).copy(),
+        "payload/force_desired": LB.Fd[:N].copy(),
+        "payload/moment_desired": LB.Md[:N].copy(),
+        "cables/direction": LB.q[:N].copy(),
+        "cables/angular_velocity": LB.w[:N].copy(),
+        "cables/direction_desired": LB.qd[:N].copy(),
+        "cables/length": LB.l[:N].copy(),
+        "cables/length_rate": LB.ld[:N].copy(),
+        "cables/tension": LB.T[:N].copy(),
+        "quadrotors/position": LB.xq[:N].copy(),
+        "quadrotors/velocity": LB.vq[:N].copy(),
+        "quadrotors/attitude": mq3(LB.Rq).copy(),
+        "quadrotors/attitude_desired": mq3(LB.Rd).copy(),
+        "quadrotors/angular_velocity": LB.Wq[:N].copy(),
+        "quadrotors/force_command": LB.u[:N].copy(),
+        "quadrotors/heading_command": LB.b1d[:N].copy(),
+        "quadrotors/thrust": LB.thrust[:N].copy(),
+        "quadrotors/moment": LB.moment[:N].copy(),
+        "quadrotors/moment_command": LB.M_cmd[:N].copy(),
+        "quadrotors/rotor_thrust": LB.rotor[:N].copy(),
+        "quadrotors/rotor_thrust_command": LB.rotor_cmd[:N].copy(),
+        "disturbances/payload_force": d[:, 0, :3].copy(),
+        "disturbances/payload_moment": d[:, 0, 3:].copy(),
+        "disturbances/quadrotor_force": d[:, 1:, :3].copy(),
+        "disturbances/quadrotor_moment": d[:, 1:, 3:].copy(),
+        "estimates/payload_force": LB.est_x0[:N].copy(),
+        "estimates/payload_moment": LB.est_R0[:N].copy(),
+        "estimates/quadrotor_force": LB.est_xi[:N].copy(),
+    }
+
+
+def git_commit() -> str:
+    """The source commit of this package (with ``-dirty`` for uncommitted changes), or 'unknown'."""
+    root = Path(__file__).resolve().parents[2]
+    try:
+        head = subprocess.run(
+            ["git", "-C", str(root), "rev-parse", "HEAD"],
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=True,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True, text=True, timeout=5, check=True,
+        ).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return head + ("-dirty" if dirty else "")
+
+
+def config_yaml(cfg: RunConfig) -> str:
+    """The resolved run config as YAML text (what the log's ``config`` attribute stores)."""
+    return yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False)
+
+
+def root_attributes(result: RunResult, overrides: list[str], cfg_yaml: str) -> dict[str, Any]:
+    P = result.prepared.P
+    inertias = np.concatenate([np.asarray(P.J0).reshape(1, 3, 3), P.J])
+    import cable_yaw
+
+    return {
+        "cable_yaw_version": cable_yaw.__version__,
+        "git_commit": git_commit(),
+        "config": cfg_yaml,
+        "overrides": list(overrides),
+        "controller": result.prepared.cfg.controller.name,
+        "traj": result.prepared.cfg.traj.name,
+        "status": result.status,
+        "status_reason": result.status_reason,
+        "status_time": float(result.status_time),
+        "n_quadrotors": P.n,
+        "attachment_points": np.asarray(P.rho),
+        "masses": np.concatenate([[P.m0], P.m]),
+        "inertias": inertias,
+    }
+
+
+def finish(result: RunResult, overrides: list[str] | None = None, cfg_yaml: str | None = None) -> RunResult:
+    """Add the /errors/ datasets, the root attributes and the metrics to a simulated result."""
+    overrides = list(overrides or [])
+    cfg_yaml = cfg_yaml if cfg_yaml is not None else config_yaml(result.prepared.cfg)
+    result.datasets.update(compute_errors(result.datasets))
+    result.attrs = root_attributes(result, overrides, cfg_yaml)
+    metrics = compute_metrics(result.datasets, result.prepared.window, attrs=result.attrs)
+    metrics["status_reason"] = result.status_reason
+    metrics["wall_time_s"] = result.wall_time_s
+    result.metrics = metrics
+    return result
+
+
+def run(
+    pp: Prepared,
+    out_dir: str | Path,
+    overrides: list[str] | None = None,
+    config_yaml: str | None = None,
+    show: bool = True,
+) -> RunResult:
+    """Simulate and write ``run.h5`` and ``metrics.json`` (atomically) into ``out_dir``.
+
+    With ``show`` a rich progress bar runs in simulated seconds and a table of the metrics is
+    printed at the end.
+    """
+    from cable_yaw.analysis.report import print_run_summary, progress_bar
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    if show:
+        with progress_bar(f"{pp.cfg.controller.name} / {pp.cfg.traj.name}") as advance:
+            result = simulate(pp, advance)
+    else:
+        result = simulate(pp)
+    finish(result, overrides, config_yaml)
+    result.path = write_run(out / "run.h5", result.datasets, result.attrs)
+    write_json_atomic(out / "metrics.json", result.metrics)
+    if show:
+        print_run_summary(result.metrics, result.path)
+    return result

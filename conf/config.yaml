@@ -1,0 +1,24 @@
+# cable-yaw run configuration. The schema (types, defaults, comments) is cable_yaw/config.py;
+# these files select the options. Defaults that are readings of the paper rather than its
+# literal text are marked "READING" (see equations.md §15/§16 and docs/REPRODUCTION.md).
+defaults:
+  - run_schema
+  - plant: elastic_exact
+  - controller: dygc
+  - gains: paper
+  - traj: slow
+  - disturbance: paper
+  - sim: default
+  - _self_
+
+eval:
+  window: [0.0, "${sim.t_end}"]  # evaluate t in [0, t_end] s after the yaw switch (§11.7, Q22)
+
+hydra:
+  run:
+    dir: outputs/runs/${now:%Y-%m-%d_%H-%M-%S}_${controller.name}_${traj.name}
+  sweep:
+    dir: outputs/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

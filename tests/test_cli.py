@@ -1,0 +1,89 @@
+"""`cable-yaw run` as a user types it: success, multirun, and every bad input refused with one
+line naming the field, exit status 2 and no output directory."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from cable_yaw import load_run
+
+
+def cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "cable_yaw.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=300
+    )
+
+
+def test_run_writes_log_metrics_and_hydra_record(tmp_path):
+    out = tmp_path / "run"
+    p = cli("run", "controller=gc", "traj=fast", "sim.t_end=1", f"hydra.run.dir={out}")
+    assert p.returncode == 0, p.stderr
+    assert "diverged" in p.stdout and str(out / "run.h5") in p.stdout.replace("\n", "")
+    log = load_run(out / "run.h5")
+    assert log.attrs["overrides"] == ["controller=gc", "traj=fast", "sim.t_end=1"]
+    assert log.attrs["traj"] == "fast" and log.attrs["git_commit"]
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == log.attrs["status"] == "diverged"
+    assert (out / ".hydra" / "config.yaml").exists()
+
+
+def test_multirun_runs_every_job(tmp_path):
+    sweep = tmp_path / "sweep"
+    p = cli("run", "-m", "controller=gc,dygc", "gains.ky=0.1,0.3", "traj.period=10", "sim.t_end=0.5",
+            f"hydra.sweep.dir={sweep}")  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    jobs = sorted(d for d in sweep.iterdir() if d.is_dir() and (d / "run.h5").exists())
+    assert len(jobs) == 4
+    seen = {tuple(load_run(j / "run.h5").attrs["overrides"]) for j in jobs}
+    assert ("controller=gc", "gains.ky=0.1", "traj.period=10", "sim.t_end=0.5") in seen
+
+
+BAD = [
+    (["controller=foo"], "controller"),
+    (["traj=warp"], "traj"),
+    (["gains.ky=-1"], "gains.ky"),
+    (["gains.ky=abc"], "ky"),
+    (["gains.kyy=1"], "kyy"),
+    (["sim.attitude_hz=300"], "sim.attitude_hz"),
+    (["sim.log_hz=7"], "sim.log_hz"),
+    (["eval.window=[0,200]"], "eval.window"),
+    (["heading.viewpoints=[[0,0],[1,1]]"], "heading.viewpoints"),
+    (["plant.payload_mass=0"], "plant.payload_mass"),
+    (["controller.allocation=greedy"], "controller.allocation"),
+]
+
+
+@pytest.mark.parametrize(("overrides", "field"), BAD)
+def test_bad_input_is_refused_before_simulating(tmp_path, overrides, field):
+    out = tmp_path / "never"
+    p = cli("run", *overrides, f"hydra.run.dir={out}")
+    assert p.returncode == 2, (p.stdout, p.stderr)
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("cable-yaw: error:") and field in lines[0], p.stderr
+    assert not out.exists()
+
+
+def test_unwritable_output_directory():
+    """/proc cannot hold directories, even for root (CI runs as root, so a chmod would not do)."""
+    p = cli("run", "sim.t_end=1", "hydra.run.dir=/proc/cable-yaw-run")
+    assert p.returncode == 2 and "hydra.run.dir" in p.stderr and len(p.stderr.strip().splitlines()) == 1
+
+
+def test_bad_sweep_fails_before_any_job(tmp_path):
+    sweep = tmp_path / "sweep"
+    p = cli("run", "-m", "controller=gc,dygc", "gains.ky=0.1,-1", f"hydra.sweep.dir={sweep}")
+    assert p.returncode == 2 and "gains.ky" in p.stderr
+    assert not sweep.exists()
+    p = cli("run", "-m", "gains.ky=0.1,,", f"hydra.sweep.dir={sweep}")
+    assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
+    assert not sweep.exists()
+
+
+def test_unknown_command():
+    p = cli("fly")
+    assert p.returncode == 2 and "unknown command" in p.stderr

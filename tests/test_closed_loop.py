@@ -1,0 +1,169 @@
+"""The closed loop end to end (in memory): hover with disturbances, short scenario runs,
+every configuration option, determinism, and the log a run writes."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from cable_yaw import compose, load_run, simulate
+from cable_yaw.config import RunConfig
+from cable_yaw.io.runlog import SCHEMA
+from cable_yaw.sim.runner import prepare, run
+
+
+def _parallel(q, v):
+    return np.einsum("...i,...i->...", q, v)[..., None] * q
+
+
+def _hover_config(accel_source: str = "pred") -> RunConfig:
+    cfg = RunConfig()
+    cfg.controller.accel_source = accel_source
+    cfg.traj.hover_time = 600.0  # hover from tau = 5 s to 605 s, disturbances on from tau = 5 s
+    cfg.sim.t_end = 1.0
+    cfg.eval.window = [0.0, 1.0]
+    return cfg
+
+
+@pytest.fixture(scope="module")
+def hover_runs():
+    return {src: simulate(_hover_config(src)) for src in ("pred", "oracle")}
+
+
+@pytest.mark.parametrize("source", ["pred", "oracle"])
+def test_hover_with_disturbances_converges(hover_runs, source):
+    d = hover_runs[source].datasets
+    tau = d["tau"]
+    e = np.linalg.norm(d["payload/position"] - d["payload/position_desired"], axis=1)
+    early, late = (tau > 10) & (tau < 60), (tau > 550) & (tau < 600)
+    # the estimators are slow (integral time constant ~ m0 k_x0 / (h_x0 c_x0 / m0) ~ 200 s): the
+    # error keeps shrinking over the 600 s hover, from ~2 cm to a few mm
+    assert e[late].mean() < 0.25 * e[early].mean()
+    assert e[late].max() < 0.3 * e[early].max()
+
+
+@pytest.mark.parametrize("source", ["pred", "oracle"])
+def test_estimators_approach_the_true_disturbance(hover_runs, source):
+    """The force that reaches the payload, Delta_x0 + sum q q^T Delta_xi, is estimated by
+    Delta-bar_x0 + sum q q^T Delta-bar_xi (the split between the two is not identifiable)."""
+    d = hover_runs[source].datasets
+    late = (d["tau"] > 550) & (d["tau"] < 600)
+    q = d["cables/direction"][late]
+    est = d["estimates/payload_force"][late] + _parallel(q, d["estimates/quadrotor_force"][late]).sum(1)
+    true = d["disturbances/payload_force"][late] + _parallel(q, d["disturbances/quadrotor_force"][late]).sum(
+        1
+    )
+    horizontal = slice(0, 2)
+    np.testing.assert_allclose(est.mean(0)[horizontal], true.mean(0)[horizontal], rtol=0.15)
+    if source == "oracle":
+        # With the plant's own accelerations in a_i (36) the vertical estimate is unbiased too. With
+        # the closed-loop prediction (A-pred) the quadrotors' share of the commanded correction
+        # enters u_par once more (factor 1 + sum m_i / m0 in z), so its estimate settles lower.
+        np.testing.assert_allclose(est.mean(0)[2], true.mean(0)[2], rtol=0.15)
+    else:
+        P = hover_runs[source].prepared.P
+        amplification = 1.0 + sum(P.m) / P.m0
+        np.testing.assert_allclose(est.mean(0)[2] * amplification, true.mean(0)[2], rtol=0.15)
+
+
+@pytest.mark.parametrize("controller", ["dygc", "gc"])
+def test_short_slow_run_stays_bounded(controller):
+    cfg = compose([f"controller={controller}", "traj=slow", "sim.t_end=10"])
+    res = simulate(cfg)
+    assert res.status == "completed", res.status_reason
+    m = res.metrics
+    assert max(m["payload_position_rmse"]) < 0.05
+    assert max(m["quadrotor_tilt_rmse_deg"]) < 5.0
+    assert m["payload_tilt_rmse_deg"] < 5.0
+    assert m["min_tension"] > 0.0
+    heading = res.datasets["errors/quadrotor_heading"]
+    t = res.datasets["time"]
+    assert np.degrees(heading[t > 5.0]).max() < 10.0  # the yaw-switch transient has settled
+
+
+OPTION_OVERRIDES = [
+    "controller.allocation=clip",
+    "controller.yaw_antiwindup=none",
+    "controller.payload_att_gains=moment",
+    "controller.payload_att_gains=per_axis",
+    "controller.cable_ff=rot",
+    "controller.cable_ff=zero",
+    "controller.att_ff=zero",
+    "controller.tau_f=0.05",
+    "controller.accel_source=oracle",
+    "controller.parallel_disturbance=full",
+    "controller.gc_integral_weight=separated",
+    "controller.estimator_x0_scaling=times_m0",
+    "plant=paper_rigid_coupled",
+    "plant.cable_unilateral=true",
+    "sim=literal",
+    "sim.integrator.method=rk4_projected",
+    "traj.prep=literal",
+    "traj=fast_feasible",
+    "disturbance=none",
+    "disturbance.sign_quad_moment=[1,1,-1]",
+    "heading.viewpoint_from=desired",
+    "sim.log_hz=500",
+]
+
+
+@pytest.mark.parametrize("override", OPTION_OVERRIDES)
+@pytest.mark.parametrize("controller", ["dygc", "gc"])
+def test_every_option_composes_and_runs(override, controller):
+    """Each option composes, validates, and runs (through lap 1 and 0.5 s past the yaw switch);
+    the log records the value used. A reading that destabilises the loop is a result (diverged),
+    not an error."""
+    cfg = compose([f"controller={controller}", override, "traj.period=10", "sim.t_end=0.5"])
+    res = simulate(cfg)
+    assert res.status in ("completed", "diverged")
+    key, value = override.split("=")
+    node = dataclasses.asdict(cfg)
+    if key in ("plant", "sim", "traj", "disturbance"):
+        return
+    for part in key.split("."):
+        node = node[part]
+    assert str(node).replace(" ", "").lower() == value.lower() or node == pytest.approx(float(value))
+
+
+def test_same_config_same_log_bit_for_bit(tmp_path):
+    cfg = compose(["traj=fast", "sim.t_end=2"])
+    a = run(prepare(cfg), tmp_path / "a", show=False)
+    b = run(prepare(cfg), tmp_path / "b", show=False)
+    la, lb = load_run(a.path), load_run(b.path)
+    for spec in SCHEMA:
+        np.testing.assert_array_equal(la[spec.path], lb[spec.path], err_msg=spec.path)
+    for k in set(la.attrs) - {"created"}:
+        assert str(la.attrs[k]) == str(lb.attrs[k]), k
+    ma, mb = dict(a.metrics), dict(b.metrics)
+    ma.pop("wall_time_s"), mb.pop("wall_time_s")
+    assert ma == mb
+
+
+def test_log_is_complete_and_reproduces_its_metrics(tmp_path):
+    from cable_yaw.analysis.metrics import compute_metrics
+
+    res = run(prepare(compose(["controller=gc", "sim.t_end=1"])), tmp_path, ["controller=gc"], show=False)
+    log = load_run(tmp_path / "run.h5")
+    N = log.time.shape[0]
+    assert N == round((res.prepared.TP.tau0 + 1.0) * 100) and abs(log.time[0] + res.prepared.TP.tau0) < 1e-12
+    for spec in SCHEMA:
+        assert log[spec.path].shape[0] == N and log.units(spec.path) == spec.units, spec.path
+    assert log.attrs["controller"] == "gc" and log.attrs["overrides"] == ["controller=gc"]
+    assert log.attrs["config"]["controller"]["allocation"] == "yaw_last"
+    again = compute_metrics(log)
+    saved = dict(res.metrics)
+    for k, v in again.items():
+        assert saved[k] == v, k
+
+
+def test_fast_scenario_diverges_and_is_recorded(tmp_path):
+    """(57) as printed diverges in lap 1 with the default readings (equations.md §16): the run
+    stops, and its log and metrics say so with the reason and the time."""
+    res = run(prepare(compose(["traj=fast"])), tmp_path, show=False)
+    assert res.status == "diverged" and res.status_reason
+    assert -10.0 < res.status_time < 0.0  # during lap 1 (t < 0 before the yaw switch)
+    log = load_run(tmp_path / "run.h5")
+    assert log.attrs["status"] == "diverged" and abs(log.time[-1] - res.status_time) < 0.02
+    assert res.metrics["status"] == "diverged"
