@@ -35,6 +35,8 @@ commands:
 """
 
 ConfigStore.instance().store(name="run_schema", node=RunConfig)
+EXIT_INTERRUPTED = 130  # the shell's convention for a run stopped by Ctrl-C (its log is still written)
+_statuses: list[str] = []  # statuses of the jobs this process ran
 
 
 class UsageError(Exception):
@@ -130,6 +132,9 @@ def _hydra_run(cfg: DictConfig) -> str:
     )
     if multirun:
         print(f"[{hc.job.num}] {' '.join(overrides)}: {result.status} ({out_dir})")
+    _statuses.append(result.status)
+    if result.status == "interrupted":
+        raise KeyboardInterrupt  # stop a sweep too; the interrupted job's log is complete
     return result.status
 
 
@@ -180,7 +185,9 @@ def _cmd_run(args: list[str]) -> int:
         _hydra_run()
     except SystemExit as exc:
         return int(exc.code or 0)
-    return 0
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED
+    return EXIT_INTERRUPTED if "interrupted" in _statuses else 0
 
 
 def main(argv: list[str] | None = None) -> int:

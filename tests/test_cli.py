@@ -87,3 +87,25 @@ def test_bad_sweep_fails_before_any_job(tmp_path):
 def test_unknown_command():
     p = cli("fly")
     assert p.returncode == 2 and "unknown command" in p.stderr
+
+
+def test_ctrl_c_writes_what_was_simulated(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cable_yaw.cli", "run", "sim.t_end=5000", f"hydra.run.dir={out}"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    deadline = time.time() + 120
+    while not (out / ".hydra").exists() and time.time() < deadline:  # the job has started
+        time.sleep(0.2)
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    log = load_run(out / "run.h5")
+    assert log.attrs["status"] == "interrupted"
+    assert 0 < log.time[-1] < 5000 and abs(log.attrs["status_time"] - log.time[-1]) < 1.0
+    assert json.loads((out / "metrics.json").read_text())["status"] == "interrupted"

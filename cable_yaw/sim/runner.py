@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import signal
 import subprocess
 import time
 from collections.abc import Callable
@@ -137,23 +136,16 @@ def simulate(pp: Prepared, progress: Callable[[float, float], None] | None = Non
     s, n_log, status, reason = 0, 0, 0, 0
     interrupted = False
     t0 = time.perf_counter()
-    previous = signal.getsignal(signal.SIGINT)
-    try:
-        while s < pp.n_steps:
-            try:
-                s, n_log, status, reason = run_chunk(
-                    s, min(s + chunk, pp.n_steps), y, S, P, pp.C, pp.TP, pp.HP, pp.DP, CS, ws, dist,
-                    pp.log_every, LB, n_log, pp.limits,
-                )  # fmt: skip
-            except KeyboardInterrupt:
-                interrupted = True
-                break
+    try:  # Ctrl-C is seen when a compiled chunk returns; what was simulated is kept
+        while s < pp.n_steps and status != DIVERGED:
+            s, n_log, status, reason = run_chunk(
+                s, min(s + chunk, pp.n_steps), y, S, P, pp.C, pp.TP, pp.HP, pp.DP, CS, ws, dist,
+                pp.log_every, LB, n_log, pp.limits,
+            )  # fmt: skip
             if progress is not None:
                 progress(s * S.h, pp.n_steps * S.h)
-            if status == DIVERGED:
-                break
-    finally:
-        signal.signal(signal.SIGINT, previous)
+    except KeyboardInterrupt:
+        interrupted = True
     wall = time.perf_counter() - t0
     if interrupted:
         st, why = "interrupted", "interrupted by the user (Ctrl-C)"
