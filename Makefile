@@ -18,8 +18,7 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 tables: $(STAMP)
-	@echo "make tables: not yet available - Tables 5 and 6 need the closed loop (controllers and scenario)."
-	@echo "The simulation core is installed; see README.md for what runs today."
+	$(VENV)/bin/cable-yaw tables
 
 lint: $(STAMP)
 	$(PY) -m ruff check cable_yaw tests benchmarks

@@ -45,7 +45,7 @@ def process_time(args: list[str], env: dict | None = None) -> float:
 
 
 def main() -> None:
-    console = Console()
+    console = Console(width=130)
     table = Table(title="cable-yaw closed-loop benchmark (n = 4; 500 Hz plant, 100/500 Hz control)")
     for c in ("case", "loop wall time", "simulated", "µs / step", "status", "target"):
         table.add_column(c)
@@ -56,7 +56,7 @@ def main() -> None:
             "≤ 1.0 s (≤ 0.4 s ambitious) for ~180 s" if "feasible" in label else "",
         )  # fmt: skip
     warm = min(process_time(["traj=fast_feasible"]) for _ in range(3))
-    table.add_row("whole `cable-yaw run traj=fast_feasible` process, warm", f"{warm:.2f} s", "", "", "", "≤ 5 s")
+    table.add_row("`cable-yaw run traj=fast_feasible` process, warm", f"{warm:.2f} s", "", "", "", "≤ 5 s")
     with tempfile.TemporaryDirectory() as cache:
         cold = process_time(["traj=fast_feasible"], env=dict(os.environ, NUMBA_CACHE_DIR=cache))
     table.add_row("same, cold (empty numba cache)", f"{cold:.1f} s", "", "", "", "≤ 30 s")

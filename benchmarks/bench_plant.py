@@ -50,7 +50,7 @@ def step_time(plant: Plant, t_sim: float = 60.0, repeats: int = 5) -> float:
 
 
 def main() -> None:
-    console = Console()
+    console = Console(width=130)
     table = Table(title="cable-yaw plant benchmark (n = 4, h = 2 ms)")
     for col in ("case", "µs / step", "simulated s / wall s", "target"):
         table.add_column(col)

@@ -27,6 +27,10 @@ CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
 USAGE = """usage: cable-yaw COMMAND [ARGS]
 
 commands:
+  tables [OVERRIDES] [--out DIR]
+                         reproduce Tables 5 and 6 (and the labelled fast-feasible table) under the
+                         working and the paper-literal allocation readings; reuses finished runs.
+                         Writes Markdown, CSV and LaTeX to outputs/tables/.
   run [-m] [OVERRIDES]   simulate one run (or, with -m, a Hydra multirun sweep); writes run.h5 and
                          metrics.json in the run's output directory. Examples:
                            cable-yaw run controller=dygc traj=fast
@@ -127,21 +131,13 @@ def _hydra_run(cfg: DictConfig) -> str:
         print(f"cable-yaw: error: {exc}", file=sys.stderr)
         sys.exit(2)
     multirun = hc.mode is not None and str(hc.mode).endswith("MULTIRUN")
-    result = run(
-        pp, out_dir, overrides=overrides, config_yaml=OmegaConf.to_yaml(to_cfg_node(cfg)), show=not multirun
-    )
+    result = run(pp, out_dir, overrides=overrides, show=not multirun)
     if multirun:
         print(f"[{hc.job.num}] {' '.join(overrides)}: {result.status} ({out_dir})")
     _statuses.append(result.status)
     if result.status == "interrupted":
         raise KeyboardInterrupt  # stop a sweep too; the interrupted job's log is complete
     return result.status
-
-
-def to_cfg_node(cfg: DictConfig) -> DictConfig:
-    node = OmegaConf.masked_copy(cfg, [k for k in cfg if k != "hydra"])
-    OmegaConf.resolve(node)
-    return node
 
 
 def _remove_hydra_dir(out_dir: Path) -> None:
@@ -190,6 +186,51 @@ def _cmd_run(args: list[str]) -> int:
     return EXIT_INTERRUPTED if "interrupted" in _statuses else 0
 
 
+def _split_out(args: list[str], default: str) -> tuple[list[str], Path]:
+    out = default
+    rest = []
+    it = iter(args)
+    for a in it:
+        if a == "--out":
+            out = next(it, None)
+            if out is None:
+                raise UsageError("--out needs a directory")
+        elif a.startswith("--out="):
+            out = a.split("=", 1)[1]
+        else:
+            rest.append(a)
+    return rest, Path(out)
+
+
+def _cmd_tables(args: list[str]) -> int:
+    from cable_yaw.analysis.tables_job import reproduce_tables
+
+    try:
+        overrides, out = _split_out(args, "outputs/tables")
+        _check_writable(str(out), "--out")
+        jobs = tables_jobs(overrides)
+    except (UsageError, HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
+        print(f"cable-yaw: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    reproduce_tables(jobs, out)
+    return 0
+
+
+def tables_jobs(extra: list[str]):
+    """The runs behind the tables: {working, literal} allocation readings x {slow, fast,
+    fast_feasible} x {gc, dygc}, each composed from conf/ with the user's extra overrides."""
+    from cable_yaw.analysis.tables_job import READINGS, SCENARIOS
+    from cable_yaw.sim.campaign import Job
+
+    jobs = []
+    for reading, reading_overrides in READINGS.items():
+        for traj in SCENARIOS:
+            for ctrl in ("gc", "dygc"):
+                ov = [f"controller={ctrl}", f"traj={traj}", *reading_overrides, *extra]
+                jobs.append(Job(f"{reading}_{traj}_{ctrl}", compose(ov), ov))
+    return jobs
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help", "help"):
@@ -198,7 +239,12 @@ def main(argv: list[str] | None = None) -> int:
     cmd, rest = argv[0], argv[1:]
     if cmd == "run":
         return _cmd_run(rest)
-    print(f"cable-yaw: error: unknown command {cmd!r}; allowed: run (see cable-yaw --help)", file=sys.stderr)
+    if cmd == "tables":
+        return _cmd_tables(rest)
+    print(
+        f"cable-yaw: error: unknown command {cmd!r}; allowed: run, tables (see cable-yaw --help)",
+        file=sys.stderr,
+    )
     return 2
 
 

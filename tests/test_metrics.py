@@ -10,7 +10,7 @@ import pytest
 
 from cable_yaw.analysis import compute_errors, compute_metrics
 from cable_yaw.io import RunLogError, load_run, write_json_atomic, write_run
-from tests.test_runlog import make_attrs, make_datasets, make_time
+from tests.synthetic import make_attrs, make_datasets, make_time
 
 N_QUADS = 4
 KEYS = [

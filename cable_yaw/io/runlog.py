@@ -438,6 +438,11 @@ def write_json_atomic(path: str | os.PathLike[str], obj: Any, *, fsync: bool = T
     floats are written as ``null``. Returns the path. Nothing is left behind on failure.
     """
     text = json.dumps(_jsonable(obj), indent=2, allow_nan=False, ensure_ascii=False) + "\n"
+    return write_text_atomic(path, text, fsync=fsync)
+
+
+def write_text_atomic(path: str | os.PathLike[str], text: str, *, fsync: bool = True) -> Path:
+    """Write UTF-8 text to ``path`` atomically (tables, reports). Returns the path."""
     return _atomic_write(path, lambda tmp: tmp.write_bytes(text.encode("utf-8")), fsync)
 
 

@@ -1,0 +1,88 @@
+"""`cable-yaw tables`: run (or reuse) the runs behind Tables 5 and 6 and print and write them.
+
+Every comparison names its allocation reading, because that choice decided the GC/DYGC ordering
+in a prototype (equations.md §16): the working reading (yaw-last allocation with conditional yaw
+anti-windup) and the paper's literal one (per-rotor clipping, no anti-windup) are both run.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from cable_yaw.analysis.paper_values import TABLE5_SLOW, TABLE6_FAST
+from cable_yaw.analysis.tables import (
+    ComparisonTable,
+    comparison_from_logs,
+    rich_table,
+    to_markdown,
+    write_table,
+)
+from cable_yaw.io.runlog import write_text_atomic
+from cable_yaw.sim.campaign import Job, run_campaign
+
+READINGS = {
+    "working": [],
+    "literal": ["controller.allocation=clip", "controller.yaw_antiwindup=none"],
+}
+READING_NOTES = {
+    "working": "Allocation reading: yaw-last with conditional yaw anti-windup (equations.md §16, a reading; "
+    "the paper's text: per-rotor clipping).",
+    "literal": "Allocation reading: the paper's literal per-rotor clipping, no anti-windup.",
+}
+SCENARIOS = ("slow", "fast", "fast_feasible")
+TITLES = {
+    "slow": ("Table 5 — slow figure-eight (56), T = 20 s", TABLE5_SLOW),
+    "fast": ("Table 6 — fast figure-eight (57), T = 10 s", TABLE6_FAST),
+    "fast_feasible": (
+        "Table 6b (NOT in the paper) — the fast path slowed to T = 12 s (fast-feasible variant); "
+        "paper columns are Table 6's, for reference",
+        TABLE6_FAST,
+    ),
+}
+COMMON_NOTE = (
+    "Other readings: the defaults of conf/ (Model A, inertia-scaled payload PD, 500 Hz attitude layer, "
+    "C3 preparatory phase). Improvement = (GC - DYGC)/GC x 100."
+)
+
+
+def build_tables(results: dict, readings=tuple(READINGS)) -> dict[str, ComparisonTable]:
+    """All tables from the logs of a finished campaign (``results[name].path``)."""
+    tables = {}
+    for reading in readings:
+        for traj in SCENARIOS:
+            title, paper = TITLES[traj]
+            gc, dygc = results[f"{reading}_{traj}_gc"].path, results[f"{reading}_{traj}_dygc"].path
+            note = f"{READING_NOTES[reading]} {COMMON_NOTE}"
+            tables[f"{traj}_{reading}"] = comparison_from_logs(gc, dygc, paper, title, note)
+    return tables
+
+
+def reproduce_tables(
+    jobs: list[Job], out: Path, console: Console | None = None
+) -> dict[str, ComparisonTable]:
+    console = console or Console()
+    progress = Progress(
+        TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.description}"),
+        TimeElapsedColumn(), console=console,
+    )  # fmt: skip
+    with progress:
+        task = progress.add_task("", total=len(jobs))
+
+        def advance(name: str, k: int, total: int) -> None:
+            progress.update(task, completed=k, description=name)
+
+        results = run_campaign(jobs, out / "runs", advance)
+    reused = sum(r.reused for r in results.values())
+    console.print(f"{len(results)} runs ({reused} reused from {out / 'runs'})")
+    tables = build_tables(results)
+    index = ["# cable-yaw: Tables 5 and 6 reproduced", ""]
+    for name, table in tables.items():
+        console.print(rich_table(table))
+        write_table(table, out / f"table_{name}")
+        index.append(to_markdown(table))
+    write_text_atomic(out / "tables.md", "\n".join(index))
+    console.print(f"tables: [bold]{out}[/bold] (Markdown, CSV, LaTeX; all in {out / 'tables.md'})")
+    return tables
