@@ -24,6 +24,7 @@ from cable_yaw.config import RunConfig
 from cable_yaw.params import ParameterError
 
 CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
+EXPERIMENTS_DIR = str(Path(__file__).resolve().parent.parent / "experiments")
 USAGE = """usage: cable-yaw COMMAND [ARGS]
 
 commands:
@@ -58,7 +59,7 @@ def compose(overrides: list[str] | None = None) -> RunConfig:
     from hydra import initialize_config_dir
 
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-        cfg = hydra_compose(config_name="config", overrides=list(overrides or []))
+        cfg = hydra_compose(config_name="config", overrides=_with_searchpath(list(overrides or [])))
     return to_run_config(cfg)
 
 
@@ -72,13 +73,32 @@ def to_run_config(cfg: DictConfig) -> RunConfig:
     return OmegaConf.to_object(cfg)
 
 
+def _with_searchpath(overrides: list[str]) -> list[str]:
+    """Add experiments/ to Hydra's search path (named sweeps: ``+experiment=NAME``)."""
+    if any(o.startswith("hydra.searchpath") for o in overrides):
+        return list(overrides)
+    return [*overrides, f"hydra.searchpath=[file://{EXPERIMENTS_DIR}]"]
+
+
 def _expand_sweep(overrides: list[str]) -> list[list[str]]:
-    """Every job's override list of a multirun, as Hydra's basic sweeper would run them."""
+    """Every job's override list of a multirun, as Hydra's basic sweeper would run them: the
+    sweeper params of the composed config (a named experiment's ``hydra.sweeper.params``)
+    extended and overridden by the command line."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
     from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
-    parsed = OverridesParser.create().parse_overrides(overrides)
-    batches = BasicSweeper.split_arguments(parsed, None)
+    parser = OverridesParser.create()
+    parsed = parser.parse_overrides(overrides)
+    fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        base = hydra_compose(config_name="config", overrides=fixed, return_hydra_config=True)
+    node = base.hydra.sweeper.get("params")
+    params = OmegaConf.to_container(node, resolve=False) if node is not None else {}
+    given = {o.get_key_element() for o in parsed}
+    from_config = [f"{k}={v}" for k, v in params.items() if k not in given]
+    batches = BasicSweeper.split_arguments(parser.parse_overrides(from_config) + parsed, None)
     return [job for batch in batches for job in batch]
 
 
@@ -101,6 +121,7 @@ def validate(overrides: list[str], multirun: bool) -> int:
 
     from cable_yaw.sim.runner import prepare
 
+    overrides = _with_searchpath(overrides)
     try:
         jobs = _expand_sweep(overrides) if multirun else [overrides]
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
@@ -124,20 +145,51 @@ def _hydra_run(cfg: DictConfig) -> str:
     hc = HydraConfig.get()
     out_dir = Path(hc.runtime.output_dir)
     overrides = list(hc.overrides.task)
+    multirun = hc.mode is not None and str(hc.mode).endswith("MULTIRUN")
+    tag = f"[{hc.job.num}] {' '.join(overrides)}" if multirun else ""
     try:
-        pp = prepare(to_run_config(cfg))
+        run_cfg = to_run_config(cfg)
+        pp = prepare(run_cfg)
     except ParameterError as exc:  # validated before Hydra started; kept for direct Hydra use
         _remove_hydra_dir(out_dir)
         print(f"cable-yaw: error: {exc}", file=sys.stderr)
         sys.exit(2)
-    multirun = hc.mode is not None and str(hc.mode).endswith("MULTIRUN")
-    result = run(pp, out_dir, overrides=overrides, show=not multirun)
+    if multirun and _finished_with_same_config(out_dir, run_cfg):
+        print(f"{tag}: skipped, finished log with the same config in {out_dir}")
+        return "skipped"
+    try:
+        result = run(pp, out_dir, overrides=overrides, show=not multirun)
+    except Exception as exc:  # noqa: BLE001 - a failing job is recorded and never stops a sweep
+        if not multirun:
+            raise
+        _record_failed_job(out_dir, exc)
+        print(f"{tag}: error ({_one_line(exc)}) ({out_dir})")
+        return "error"
     if multirun:
-        print(f"[{hc.job.num}] {' '.join(overrides)}: {result.status} ({out_dir})")
+        print(f"{tag}: {result.status} ({out_dir})")
     _statuses.append(result.status)
     if result.status == "interrupted":
         raise KeyboardInterrupt  # stop a sweep too; the interrupted job's log is complete
     return result.status
+
+
+def _finished_with_same_config(out_dir: Path, cfg: RunConfig) -> bool:
+    """True if out_dir holds a complete log (and metrics) of exactly this resolved config."""
+    from cable_yaw.io.runlog import RunLogError, load_run, yaml_load
+    from cable_yaw.sim.runner import config_yaml
+
+    if not (out_dir / "run.h5").exists() or not (out_dir / "metrics.json").exists():
+        return False
+    try:
+        return load_run(out_dir / "run.h5").attrs["config"] == yaml_load(config_yaml(cfg))
+    except (RunLogError, OSError, KeyError):
+        return False
+
+
+def _record_failed_job(out_dir: Path, exc: BaseException) -> None:
+    from cable_yaw.io.runlog import write_json_atomic
+
+    write_json_atomic(out_dir / "metrics.json", {"status": "error", "status_reason": _one_line(exc)})
 
 
 def _remove_hydra_dir(out_dir: Path) -> None:
@@ -176,7 +228,7 @@ def _cmd_run(args: list[str]) -> int:
     except UsageError as exc:
         print(f"cable-yaw: error: {exc}", file=sys.stderr)
         return 2
-    sys.argv = ["cable-yaw run", *args]
+    sys.argv = ["cable-yaw run", *_with_searchpath(args)]
     try:
         _hydra_run()
     except SystemExit as exc:

@@ -51,6 +51,14 @@ def row3(a, i):
 
 
 @jit(inline="always")
+def store_row3(a, i, v):
+    """a[i, 0:3] = v for an (m, 3) array (indexing the 2-D array directly: no row view)."""
+    a[i, 0] = v[0]
+    a[i, 1] = v[1]
+    a[i, 2] = v[2]
+
+
+@jit(inline="always")
 def add(a, b):
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
@@ -128,6 +136,26 @@ def load33(a, i):
 def store33(a, i, m):
     for j in range(9):
         a[i + j] = m[j]
+
+
+@jit(inline="always")
+def row9(a, i):
+    """Row i of an (m, 9) array (row-major matrices) as a 9-tuple."""
+    return (a[i, 0], a[i, 1], a[i, 2], a[i, 3], a[i, 4], a[i, 5], a[i, 6], a[i, 7], a[i, 8])
+
+
+@jit(inline="always")
+def store_row9(a, i, m):
+    for j in range(9):
+        a[i, j] = m[j]
+
+
+@jit(inline="always")
+def mat_at(a, i):
+    """Matrix i of an (m, 3, 3) array as a 9-tuple (no view of a[i] is made: views cost
+    reference-count updates in compiled loops)."""
+    return (a[i, 0, 0], a[i, 0, 1], a[i, 0, 2], a[i, 1, 0], a[i, 1, 1], a[i, 1, 2],
+            a[i, 2, 0], a[i, 2, 1], a[i, 2, 2])  # fmt: skip
 
 
 @jit(inline="always")

@@ -37,9 +37,9 @@ def test_allocation_inverts_the_mixer_when_feasible(plant, f, m1, m2, m3):
     P = plant.params
     A = mixer_matrix(P.lever, P.c_tau)
     exact = np.linalg.solve(A, [f, m1, m2, m3])
-    out = np.zeros(4)
     for mode in (ALLOCATION_CLIP, ALLOCATION_YAW_LAST):
-        m3_done = allocate(f, (m1, m2, m3), P.lever, P.c_tau, P.f_max, mode, out)
+        cmd, m3_done = allocate(f, (m1, m2, m3), P.lever, P.c_tau, P.f_max, mode)
+        out = np.array(cmd)
         if np.all((exact >= 0) & (exact <= P.f_max)):
             np.testing.assert_allclose(out, exact, rtol=1e-12, atol=1e-12)
             assert abs(m3_done - m3) < 1e-12
@@ -51,9 +51,8 @@ def test_allocation_inverts_the_mixer_when_feasible(plant, f, m1, m2, m3):
 @settings(max_examples=300, deadline=None)
 def test_allocation_never_leaves_the_thrust_range(plant, f, m1, m2, m3):
     P = plant.params
-    out = np.zeros(4)
     for mode in (ALLOCATION_CLIP, ALLOCATION_YAW_LAST):
-        allocate(f, (m1, m2, m3), P.lever, P.c_tau, P.f_max, mode, out)
+        out = np.array(allocate(f, (m1, m2, m3), P.lever, P.c_tau, P.f_max, mode)[0])
         assert np.all((out >= 0.0) & (out <= P.f_max))
 
 
@@ -67,8 +66,8 @@ def test_yaw_last_keeps_thrust_and_tilt_moments(plant, f, m1, m2, m3):
     base = np.linalg.solve(A, [f, m1, m2, 0.0])
     if not np.all((base >= 0) & (base <= P.f_max)):
         return
-    out = np.zeros(4)
-    m3_done = allocate(f, (m1, m2, m3), P.lever, P.c_tau, P.f_max, ALLOCATION_YAW_LAST, out)
+    cmd, m3_done = allocate(f, (m1, m2, m3), P.lever, P.c_tau, P.f_max, ALLOCATION_YAW_LAST)
+    out = np.array(cmd)
     np.testing.assert_allclose((A @ out)[:3], [f, m1, m2], atol=1e-12)
     assert abs(m3_done) <= abs(m3) + 1e-15 and m3_done * np.sign(m3) >= -1e-15  # same sign, not larger
     if abs(m3_done) < abs(m3) - 1e-12:  # yaw was cut: some rotor sits at a bound

@@ -17,9 +17,8 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-import yaml
 
-from cable_yaw.io.runlog import ERROR_PATHS, RunLog, RunLogError, compute_errors
+from cable_yaw.io.runlog import ERROR_PATHS, RunLog, RunLogError, compute_errors, yaml_load
 
 __all__ = ["DEFAULT_ROTOR_THRUST_MAX", "SATURATION_TOL", "WINDOW_TOL", "compute_errors", "compute_metrics"]
 
@@ -37,7 +36,7 @@ def _config_dict(config: Any) -> dict[str, Any]:
     if config is None:
         return {}
     if isinstance(config, str | bytes):
-        config = yaml.safe_load(config)
+        config = yaml_load(config)
     return dict(config) if isinstance(config, Mapping) else {}
 
 

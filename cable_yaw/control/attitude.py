@@ -12,7 +12,7 @@ from cable_yaw._jit import jit
 from cable_yaw.control.dygc import dygc_moment
 from cable_yaw.control.gc import gc_moment
 from cable_yaw.control.params import CONTROLLER_GC
-from cable_yaw.geometry import col, dot, load3, load33, mat_from_array, row3
+from cable_yaw.geometry import col, dot, load3, load33, mat_at, row3, row9
 from cable_yaw.plant.actuators import allocate
 from cable_yaw.plant.state import quad_base
 
@@ -27,10 +27,10 @@ def attitude_update(y, P, C, CS):
         b = quad_base(n, i)
         R = load33(y, b)
         W = load3(y, b + 9)
-        J = mat_from_array(P.J[i])
+        J = mat_at(P.J, i)
         f = -dot(row3(CS.u, i), col(R, 2))
         eI = row3(CS.integ, i)
-        Rd = load33(CS.Rd[i], 0)
+        Rd = row9(CS.Rd, i)
         if C.controller == CONTROLLER_GC:
             M, rate = gc_moment(R, W, J, Rd, row3(CS.Wd, i), row3(CS.Wd_dot, i), eI, C)
         else:
@@ -38,7 +38,9 @@ def attitude_update(y, P, C, CS):
                 R, W, J, row3(CS.b3d, i), row3(CS.b3d_dot, i), row3(CS.b3d_ddot, i), row3(CS.b1c, i), Rd,
                 row3(CS.Wd, i), row3(CS.Wd_dot, i), eI, C,
             )  # fmt: skip
-        m3 = allocate(f, M, P.lever, P.c_tau, P.f_max, C.allocation, CS.rotor_cmd[i])
+        cmd, m3 = allocate(f, M, P.lever, P.c_tau, P.f_max, C.allocation)
+        for j in range(4):
+            CS.rotor_cmd[i, j] = cmd[j]
         for k in range(3):
             CS.M_cmd[i, k] = M[k]
         CS.integ[i, 0] += dt * rate[0]

@@ -36,9 +36,12 @@ from cable_yaw.geometry import (
     matvec,
     norm,
     row3,
+    row9,
     scale,
     store3,
     store33,
+    store_row3,
+    store_row9,
     sub,
     transpose,
     vee_skew,
@@ -187,11 +190,11 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, accel_oracle):
             qd_dot = (0.0, 0.0, 0.0)
             wd = (0.0, 0.0, 0.0)
             wd_dot = (0.0, 0.0, 0.0)
-        _set_row(CS.qd_prev, i, qd)
-        _set_row(CS.qd, i, qd)
-        _set_row(CS.qd_dot, i, qd_dot)
-        _set_row(CS.wd, i, wd)
-        _set_row(CS.wd_dot, i, wd_dot)
+        store_row3(CS.qd_prev, i, qd)
+        store_row3(CS.qd, i, qd)
+        store_row3(CS.qd_dot, i, qd_dot)
+        store_row3(CS.wd, i, wd)
+        store_row3(CS.wd_dot, i, wd_dot)
 
         # (37)-(38): perpendicular (direction) part
         eq = cross(qd, q)
@@ -203,7 +206,7 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, accel_oracle):
         u_perp = sub(scale(m * P.l0, cross(q, inner)), scale(m, cross(q, cross(q, a))))
         u_perp = add(u_perp, cross(q, cross(q, d_i)))
         u = add(u_par, u_perp)  # (39)
-        _set_row(CS.u, i, u)
+        store_row3(CS.u, i, u)
 
         # §11.4 heading, (40)-(42) desired attitude
         if HP.viewpoint_from == 0:
@@ -212,8 +215,8 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, accel_oracle):
             xi = sub(add(x0d, matvec(R0d, rho)), scale(P.l0, qd))
         b1d = heading_command(tau, TP.tau0, psi0d, xi, i, HP, row3(CS.b1d, i))
         b3d, b1c, Rd = desired_attitude(u, b1d)
-        _set_row(CS.b1d, i, b1d)
-        _set_row(CS.b1c, i, b1c)
+        store_row3(CS.b1d, i, b1d)
+        store_row3(CS.b1c, i, b1c)
 
         # §8.1: derivatives of b3d and R_d by filtered finite differences
         if C.att_ff == ATT_FF_FD and not first:
@@ -223,7 +226,7 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, accel_oracle):
                 Wd = (0.0, 0.0, 0.0)
                 Wd_dot = (0.0, 0.0, 0.0)
             else:
-                inc = log_so3(matTmul(load33(CS.Rd_prev[i], 0), Rd))
+                inc = log_so3(matTmul(row9(CS.Rd_prev, i), Rd))
                 Wd = dirty_derivative3(row3(CS.Wd, i), inc, tf, dt)
                 Wd_dot = dirty_derivative3(row3(CS.Wd_dot, i), sub(Wd, row3(CS.Wd, i)), tf, dt)
         else:
@@ -231,14 +234,14 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, accel_oracle):
             b3d_ddot = (0.0, 0.0, 0.0)
             Wd = (0.0, 0.0, 0.0)
             Wd_dot = (0.0, 0.0, 0.0)
-        _set_row(CS.b3d, i, b3d)
-        _set_row(CS.b3d_prev, i, b3d)
-        _set_row(CS.b3d_dot, i, b3d_dot)
-        _set_row(CS.b3d_ddot, i, b3d_ddot)
-        _set_row(CS.Wd, i, Wd)
-        _set_row(CS.Wd_dot, i, Wd_dot)
-        store33(CS.Rd[i], 0, Rd)
-        store33(CS.Rd_prev[i], 0, Rd)
+        store_row3(CS.b3d, i, b3d)
+        store_row3(CS.b3d_prev, i, b3d)
+        store_row3(CS.b3d_dot, i, b3d_dot)
+        store_row3(CS.b3d_ddot, i, b3d_ddot)
+        store_row3(CS.Wd, i, Wd)
+        store_row3(CS.Wd_dot, i, Wd_dot)
+        store_row9(CS.Rd, i, Rd)
+        store_row9(CS.Rd_prev, i, Rd)
 
         # (45): quadrotor disturbance estimate, forward Euler
         s_trans = scale(1.0 / P.m0, add(ev, scale(C.cx0, ex)))
@@ -247,7 +250,7 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, accel_oracle):
         rate = add(
             scale(C.hxi * dot(q, par), q), scale(C.hxi / (m * P.l0), cross(q, add(ew, scale(C.cq, eq))))
         )
-        _set_row(CS.est_xi, i, axpy(dt, rate, d_i))
+        store_row3(CS.est_xi, i, axpy(dt, rate, d_i))
 
     # (43), (44): payload disturbance estimates
     store3(CS.est_x0, 0, axpy(dt * C.hx0, add(ev, scale(C.cx0, ex)), est_x0))
@@ -256,13 +259,6 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, accel_oracle):
     err = norm(ex)
     CS.flags[2] = err
     return err
-
-
-@jit(inline="always")
-def _set_row(a, i, v):
-    a[i, 0] = v[0]
-    a[i, 1] = v[1]
-    a[i, 2] = v[2]
 
 
 @jit(inline="always")

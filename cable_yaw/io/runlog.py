@@ -42,6 +42,20 @@ class RunLogError(ValueError):
     """An invalid, missing or unreadable run log (the message is one line)."""
 
 
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when present: ~10x faster
+_YAML_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def yaml_load(text: str) -> Any:
+    """Safe YAML parsing (the one place the project reads YAML text)."""
+    return yaml.load(text, Loader=_YAML_LOADER)
+
+
+def yaml_dump(obj: Any) -> str:
+    """Safe YAML text, keys in insertion order (the one place the project writes YAML)."""
+    return yaml.dump(obj, Dumper=_YAML_DUMPER, sort_keys=False, default_flow_style=None, allow_unicode=True)
+
+
 @dataclass(frozen=True)
 class DatasetSpec:
     """One dataset of the log.
@@ -284,7 +298,7 @@ def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, An
             if isinstance(value, str | bytes):
                 text = _check_str(a.name, value)
                 try:
-                    cfg = yaml.safe_load(text)
+                    cfg = yaml_load(text)
                 except yaml.YAMLError as exc:
                     msg = f"root attribute 'config' is not valid YAML: {_one_line(exc)}"
                     raise RunLogError(msg) from None
@@ -292,7 +306,7 @@ def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, An
             elif isinstance(value, Mapping):
                 cfg = _plain(value)
                 try:
-                    text = yaml.safe_dump(cfg, sort_keys=False, default_flow_style=None, allow_unicode=True)
+                    text = yaml_dump(cfg)
                 except yaml.YAMLError as exc:
                     msg = f"root attribute 'config' cannot be written as YAML: {_one_line(exc)}"
                     raise RunLogError(msg) from None

@@ -49,31 +49,44 @@ def unmix(f, M, lever, c_tau, j):
 
 
 @jit
-def allocate(f, M, lever, c_tau, f_max, mode, out):
+def allocate(f, M, lever, c_tau, f_max, mode):
     """(M1): rotor thrust commands for the demanded thrust f (N) and body moment M (3-tuple, N m).
 
-    Writes the four commands into ``out`` (4,) and returns the body yaw moment M3 that the
-    commands actually produce (so a caller can detect yaw saturation, §15 Q26).
+    Returns (the four commands as a tuple, N; the body yaw moment M3 they actually produce, N m,
+    so that a caller can detect yaw saturation, §15 Q26).
 
     * ``ALLOCATION_CLIP``: A^{-1} [f; M], each rotor clipped to [0, f_max].
     * ``ALLOCATION_YAW_LAST``: rotors for [f, M1, M2, 0] first, then the largest fraction
       alpha in [0, 1] of the M3 column of A^{-1} that keeps every rotor in [0, f_max], then clip.
     """
+    yaw_only = M[2] / (4.0 * c_tau)  # rotor j gets _S3[j] * yaw_only from the M3 column
     if mode == ALLOCATION_YAW_LAST:
+        base = (
+            unmix(f, (M[0], M[1], 0.0), lever, c_tau, 0),
+            unmix(f, (M[0], M[1], 0.0), lever, c_tau, 1),
+            unmix(f, (M[0], M[1], 0.0), lever, c_tau, 2),
+            unmix(f, (M[0], M[1], 0.0), lever, c_tau, 3),
+        )
         alpha = 1.0
         for j in range(4):
-            base = unmix(f, (M[0], M[1], 0.0), lever, c_tau, j)
-            dj = 0.25 * _S3[j] * M[2] / c_tau
-            if dj > 0.0 and base + dj > f_max:
-                alpha = min(alpha, max(0.0, (f_max - base) / dj))
-            elif dj < 0.0 and base + dj < 0.0:
-                alpha = min(alpha, max(0.0, -base / dj))
-        for j in range(4):
-            base = unmix(f, (M[0], M[1], 0.0), lever, c_tau, j)
-            out[j] = base + alpha * 0.25 * _S3[j] * M[2] / c_tau
+            dj = _S3[j] * yaw_only
+            if dj > 0.0 and base[j] + dj > f_max:
+                alpha = min(alpha, max(0.0, (f_max - base[j]) / dj))
+            elif dj < 0.0 and base[j] + dj < 0.0:
+                alpha = min(alpha, max(0.0, -base[j] / dj))
+        raw = (
+            base[0] + alpha * _S3[0] * yaw_only,
+            base[1] + alpha * _S3[1] * yaw_only,
+            base[2] + alpha * _S3[2] * yaw_only,
+            base[3] + alpha * _S3[3] * yaw_only,
+        )
     else:
-        for j in range(4):
-            out[j] = unmix(f, M, lever, c_tau, j)
-    for j in range(4):
-        out[j] = min(max(out[j], 0.0), f_max)
-    return c_tau * (-out[0] + out[1] - out[2] + out[3])
+        raw = (unmix(f, M, lever, c_tau, 0), unmix(f, M, lever, c_tau, 1),
+               unmix(f, M, lever, c_tau, 2), unmix(f, M, lever, c_tau, 3))  # fmt: skip
+    out = (
+        min(max(raw[0], 0.0), f_max),
+        min(max(raw[1], 0.0), f_max),
+        min(max(raw[2], 0.0), f_max),
+        min(max(raw[3], 0.0), f_max),
+    )
+    return out, c_tau * (-out[0] + out[1] - out[2] + out[3])

@@ -32,7 +32,7 @@ from cable_yaw.geometry import (
     load3,
     load33,
     madd,
-    mat_from_array,
+    mat_at,
     matmul,
     matTvec,
     matvec,
@@ -84,10 +84,10 @@ def _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy):
         b = quad_base(n, i)
         r = rotor_base(n, i)
         W = load3(y, b + 9)
-        J = mat_from_array(P.J[i])
+        J = mat_at(P.J, i)
         _, M = rotor_wrench(y[r], y[r + 1], y[r + 2], y[r + 3], P.lever, P.c_tau)
         tau = sub(add(M, (dist[i + 1, 3], dist[i + 1, 4], dist[i + 1, 5])), cross(W, matvec(J, W)))
-        store3(dy, b + 9, matvec(mat_from_array(P.Jinv[i]), tau))
+        store3(dy, b + 9, matvec(mat_at(P.Jinv, i), tau))
         for j in range(4):
             dy[r + j] = (fcmd[i, j] - y[r + j]) / P.tau_m
 

@@ -9,6 +9,7 @@ simulated or written, and :func:`simulate` runs it. :func:`run` also writes ``ru
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import subprocess
 import time
@@ -18,13 +19,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from cable_yaw.analysis.metrics import compute_metrics
 from cable_yaw.config import RunConfig
 from cable_yaw.control.params import ControlParams, make_control_params
 from cable_yaw.control.state import make_ctrl_state
-from cable_yaw.io.runlog import compute_errors, write_json_atomic, write_run
+from cable_yaw.io.runlog import compute_errors, write_json_atomic, write_run, yaml_dump
 from cable_yaw.params import PlantParams, StepParams, _fail, _positive, make_plant_params, make_step_params
 from cable_yaw.plant.state import hover_state
 from cable_yaw.scenario.disturbance import make_disturbance_params
@@ -203,6 +203,7 @@ def assemble_datasets(LB, N: int, pp: Prepared) -> dict[str, np.ndarray]:
     }
 
 
+@functools.lru_cache(maxsize=1)
 def git_commit() -> str:
     """The source commit of this package (with ``-dirty`` for uncommitted changes), or 'unknown'."""
     root = Path(__file__).resolve().parents[2]
@@ -225,7 +226,7 @@ def git_commit() -> str:
 
 def config_yaml(cfg: RunConfig) -> str:
     """The resolved run config as YAML text (what the log's ``config`` attribute stores)."""
-    return yaml.safe_dump(dataclasses.asdict(cfg), sort_keys=False)
+    return yaml_dump(dataclasses.asdict(cfg))
 
 
 def root_attributes(result: RunResult, overrides: list[str], cfg_yaml: str) -> dict[str, Any]:
