@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test tables lint format bench clean
+.PHONY: install test tables figures sweep lint format bench clean
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -19,6 +19,16 @@ test: $(STAMP)
 
 tables: $(STAMP)
 	$(VENV)/bin/cable-yaw tables
+
+figures: $(STAMP)
+	$(VENV)/bin/cable-yaw figures
+
+# a small gain sweep (18 runs on 2 cores) and its report
+sweep: $(STAMP)
+	rm -rf outputs/multirun/make_sweep
+	$(VENV)/bin/cable-yaw run -m +experiment=gain_robustness_small hydra/launcher=joblib \
+		hydra.sweep.dir=outputs/multirun/make_sweep
+	$(VENV)/bin/cable-yaw sweep-report outputs/multirun/make_sweep
 
 lint: $(STAMP)
 	$(PY) -m ruff check cable_yaw tests benchmarks

@@ -32,6 +32,12 @@ commands:
                          reproduce Tables 5 and 6 (and the labelled fast-feasible table) under the
                          working and the paper-literal allocation readings; reuses finished runs.
                          Writes Markdown, CSV and LaTeX to outputs/tables/.
+  figures [OVERRIDES] [--out DIR]
+                         Figures 7-12 (and their T = 12 s versions) and the speed-sweep figure, as
+                         PNG and PDF in outputs/figures/ (runs shared with `tables`).
+  plot RUN.h5 [--out DIR]        overview and snapshot figures of any run
+  animate RUN.h5 [--out FILE]    a GIF (or .mp4 with ffmpeg) of a run
+  sweep-report MULTIRUN_DIR      one row per job (CSV, Markdown) and plots over the swept parameters
   run [-m] [OVERRIDES]   simulate one run (or, with -m, a Hydra multirun sweep); writes run.h5 and
                          metrics.json in the run's output directory. Examples:
                            cable-yaw run controller=dygc traj=fast
@@ -268,6 +274,70 @@ def _cmd_tables(args: list[str]) -> int:
     return 0
 
 
+def _cmd_figures(args: list[str]) -> int:
+    from cable_yaw.analysis.figures_job import reproduce_figures, speed_sweep_jobs
+
+    try:
+        overrides, out = _split_out(args, "outputs/figures")
+        _check_writable(str(out), "--out")
+        jobs, speed = tables_jobs(overrides), speed_sweep_jobs(compose, overrides)
+    except (UsageError, HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
+        print(f"cable-yaw: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    reproduce_figures(jobs, speed, out, Path("outputs/tables/runs"))
+    return 0
+
+
+def _run_file(args: list[str], what: str) -> tuple[Path, Path | None]:
+    rest, out = _split_out(args, "")
+    if len(rest) != 1:
+        raise UsageError(f"{what} takes one RUN.h5 (got {len(rest)} arguments)")
+    path = Path(rest[0])
+    if path.is_dir():
+        path = path / "run.h5"
+    from cable_yaw.io.runlog import RunLogError, load_run
+
+    try:
+        load_run(path)
+    except (RunLogError, OSError) as exc:
+        raise UsageError(_one_line(exc)) from None
+    return path, (out if str(out) not in ("", ".") else None)
+
+
+def _cmd_plot(args: list[str]) -> int:
+    from cable_yaw.analysis.plots import plot_run
+
+    path, out = _run_file(args, "plot")
+    for p in plot_run(path, out):
+        print(p)
+    return 0
+
+
+def _cmd_animate(args: list[str]) -> int:
+    from cable_yaw.analysis.animate import animate_run
+
+    path, out = _run_file(args, "animate")
+    try:
+        print(animate_run(path, out))
+    except (ValueError, RuntimeError) as exc:
+        raise UsageError(_one_line(exc)) from None
+    return 0
+
+
+def _cmd_sweep_report(args: list[str]) -> int:
+    from cable_yaw.analysis.sweeps import sweep_report
+
+    rest, out = _split_out(args, "")
+    if len(rest) != 1 or not Path(rest[0]).is_dir():
+        raise UsageError("sweep-report takes one MULTIRUN_DIR (a Hydra sweep directory)")
+    df, paths = sweep_report(rest[0], out if str(out) not in ("", ".") else None)
+    counts = df["status"].value_counts().to_dict() if len(df) else {}
+    print(f"{len(df)} jobs ({', '.join(f'{v} {k}' for k, v in counts.items())}); report:")
+    for p in paths:
+        print(f"  {p}")
+    return 0
+
+
 def tables_jobs(extra: list[str]):
     """The runs behind the tables: {working, literal} allocation readings x {slow, fast,
     fast_feasible} x {gc, dygc}, each composed from conf/ with the user's extra overrides."""
@@ -291,10 +361,19 @@ def main(argv: list[str] | None = None) -> int:
     cmd, rest = argv[0], argv[1:]
     if cmd == "run":
         return _cmd_run(rest)
-    if cmd == "tables":
-        return _cmd_tables(rest)
+    commands = {
+        "tables": _cmd_tables, "figures": _cmd_figures, "plot": _cmd_plot, "animate": _cmd_animate,
+        "sweep-report": _cmd_sweep_report,
+    }  # fmt: skip
+    if cmd in commands:
+        try:
+            return commands[cmd](rest)
+        except UsageError as exc:
+            print(f"cable-yaw: error: {exc}", file=sys.stderr)
+            return 2
+    allowed = ", ".join(["run", *commands])
     print(
-        f"cable-yaw: error: unknown command {cmd!r}; allowed: run, tables (see cable-yaw --help)",
+        f"cable-yaw: error: unknown command {cmd!r}; allowed: {allowed} (see cable-yaw --help)",
         file=sys.stderr,
     )
     return 2

@@ -17,7 +17,7 @@ KEYS = [
     "status", "status_time", "eval_window", "payload_position_rmse", "payload_tilt_rmse_deg",
     "payload_heading_rmse_deg", "quadrotor_tilt_rmse_deg", "quadrotor_heading_rmse_deg",
     "cable_swing_rms_deg_worst", "cable_swing_max_deg", "min_tension", "max_rotor_saturation_fraction",
-    "samples_in_window",
+    "quadrotor_tilt_growth_deg_per_100s", "quadrotor_heading_growth_deg_per_100s", "samples_in_window",
 ]  # fmt: skip
 
 
@@ -325,3 +325,14 @@ def test_bad_calls():
         metrics(d, (1.0, 0.0))
     with pytest.raises(RunLogError, match="cables/tension"):
         metrics({k: v for k, v in d.items() if k != "cables/tension"}, (0.0, 1.0))
+
+
+def test_envelope_growth_of_a_growing_and_a_bounded_error():
+    from cable_yaw.analysis.metrics import envelope_growth
+
+    t = np.arange(0.0, 150.0, 0.01)
+    growing = (1.0 + 0.04 * t) * np.abs(np.sin(2 * np.pi * t / 7.0))  # envelope 1 + 0.04 t: 4 deg/100 s
+    bounded = 3.0 * np.abs(np.sin(2 * np.pi * t / 7.0))
+    g, b = envelope_growth(t, np.c_[growing, bounded])
+    assert g == pytest.approx(4.0, rel=0.05) and abs(b) < 0.05
+    assert envelope_growth(t[:1500], np.c_[growing[:1500]]) == [None]  # fewer than three bins

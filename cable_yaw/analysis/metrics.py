@@ -154,5 +154,35 @@ def compute_metrics(
         f = get("quadrotors/rotor_thrust_command")[sel]  # (Nw, n, 4) N
         saturated = (np.abs(f) <= SATURATION_TOL) | (np.abs(f - f_max) <= SATURATION_TOL)
         out["max_rotor_saturation_fraction"] = float(np.max(np.mean(saturated.any(axis=2), axis=0)))
+    t_sel = t[sel]
+    out["quadrotor_tilt_growth_deg_per_100s"] = envelope_growth(
+        t_sel, np.degrees(get("errors/quadrotor_tilt")[sel])
+    )
+    out["quadrotor_heading_growth_deg_per_100s"] = envelope_growth(
+        t_sel, np.degrees(get("errors/quadrotor_heading")[sel])
+    )
     out["samples_in_window"] = count
     return out
+
+
+GROWTH_BIN = 10.0  # s
+
+
+def envelope_growth(t: np.ndarray, x: np.ndarray, bin_s: float = GROWTH_BIN) -> list[float | None]:
+    """Growth of an error over time: the least-squares slope of its envelope (the maximum in each
+    ``bin_s`` bin) against the bin centres, in units of x per 100 s; one value per column of x
+    (N, n). None (per column) with fewer than three bins. A bounded error gives ~0; the GC tilt
+    growth the paper reports on Q2/Q3 would give a clearly positive slope."""
+    n = x.shape[1] if x.ndim == 2 else 1
+    if t.size == 0:
+        return [None] * n
+    edges = np.arange(t[0], t[-1] + bin_s, bin_s)
+    k = np.clip(((t - t[0]) // bin_s).astype(int), 0, len(edges) - 1)
+    used = np.unique(k)
+    if used.size < 3:
+        return [None] * n
+    env = np.array([np.max(x[k == b], axis=0) for b in used]).reshape(used.size, n)
+    centres = t[0] + (used + 0.5) * bin_s
+    A = np.vstack([centres - centres.mean(), np.ones_like(centres)]).T
+    slope = np.linalg.lstsq(A, env, rcond=None)[0][0]
+    return [float(v) * 100.0 for v in slope]

@@ -56,6 +56,7 @@ METRIC_ROWS = (
     ("cable_swing_max_deg", "cable swing max", "deg"),
     ("min_tension", "minimum cable tension", "N"),
     ("max_rotor_saturation_fraction", "rotor saturation (worst quadrotor)", "fraction"),
+    ("quadrotor_tilt_growth_deg_per_100s", "tilt-error envelope growth Q1…Qn", "deg / 100 s"),
     ("wall_time_s", "simulation wall time", "s"),
 )
 
