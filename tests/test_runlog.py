@@ -467,3 +467,9 @@ def test_write_json_atomic(tmp_path):
     with pytest.raises(TypeError):
         write_json_atomic(path, {"bad": object()})
     assert path.read_bytes() == before and leftovers(tmp_path) == ["metrics.json"]
+
+
+def test_docs_runlog_is_the_schema():
+    """docs/RUNLOG.md is generated from SCHEMA; regenerate it when the schema changes."""
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "RUNLOG.md").read_text()
+    assert doc.endswith(schema_markdown())

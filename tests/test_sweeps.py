@@ -1,0 +1,111 @@
+"""Sweeps: Hydra multirun with the basic, joblib and submitit_local launchers; re-runs skip
+finished jobs; a failing job is recorded and never stops the sweep; sweep-report copes with a
+partly finished sweep and broken jobs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from cable_yaw.analysis.sweeps import collect, sweep_report
+
+SHORT = ["traj.period=10", "sim.t_end=0.5"]  # lap 1 of the fast path, then 0.5 s: ~0.1 s per job
+
+
+def cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "cable_yaw.cli", *args], capture_output=True, text=True, timeout=600
+    )
+
+
+def job_dirs(sweep: Path) -> list[Path]:
+    return sorted((d for d in sweep.iterdir() if d.is_dir() and d.name.isdigit()), key=lambda d: int(d.name))
+
+
+@pytest.mark.parametrize("launcher", ["joblib", "submitit_local"])
+def test_parallel_launchers_run_every_job(tmp_path, launcher):
+    sweep = tmp_path / launcher
+    extra = ["hydra.launcher.n_jobs=2"] if launcher == "joblib" else ["hydra.launcher.timeout_min=10"]
+    p = cli("run", "-m", "controller=gc,dygc", "gains.ky=0.1,0.3", *SHORT, f"hydra/launcher={launcher}",
+            *extra, f"hydra.sweep.dir={sweep}")  # fmt: skip
+    assert p.returncode == 0, p.stderr[-2000:]
+    done = [d for d in sweep.rglob("metrics.json")]
+    assert len(done) == 4
+    assert {json.loads(f.read_text())["status"] for f in done} <= {"completed", "diverged"}
+
+
+def test_rerun_skips_finished_jobs_and_named_experiment(tmp_path):
+    sweep = tmp_path / "s"
+    args = ["run", "-m", "+experiment=gain_robustness_small", "gains.kb=2.5", "gains.ky=0.1,0.3", *SHORT]
+    p = cli(*args, f"hydra.sweep.dir={sweep}")
+    assert p.returncode == 0, p.stderr[-2000:]
+    jobs = job_dirs(sweep)
+    assert len(jobs) == 4  # controller (from the experiment) x gains.ky (command line replaces it)
+    stamp = {j: (j / "run.h5").stat().st_mtime_ns for j in jobs}
+    (jobs[1] / "run.h5").unlink()  # as if the sweep had been interrupted during job 1
+    p = cli(*args, f"hydra.sweep.dir={sweep}")
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert p.stdout.count("skipped") == 3 and (jobs[1] / "run.h5").exists()
+    assert all((j / "run.h5").stat().st_mtime_ns == stamp[j] for j in jobs if j != jobs[1])
+
+
+def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
+    """Inject a failure into one job (a plant that raises) through the task function itself."""
+    from cable_yaw import cli as cli_module
+    from cable_yaw.sim import runner
+
+    real_run = runner.run
+
+    def flaky(pp, out_dir, **kw):
+        if pp.cfg.gains.ky == 0.2:
+            raise RuntimeError("simulated failure in job")
+        return real_run(pp, out_dir, **kw)
+
+    monkeypatch.setattr(runner, "run", flaky)
+    sweep = tmp_path / "f"
+    code = cli_module.main(["run", "-m", "gains.ky=0.1,0.2,0.3", *SHORT, f"hydra.sweep.dir={sweep}"])
+    assert code == 0
+    status = {json.loads((j / "metrics.json").read_text())["status"] for j in job_dirs(sweep)}
+    assert "error" in status and len(job_dirs(sweep)) == 3
+    assert (job_dirs(sweep)[2] / "run.h5").exists()  # the job after the failure ran
+
+
+def test_sweep_report_on_a_partial_sweep_with_broken_jobs(tmp_path):
+    sweep = tmp_path / "r"
+    p = cli("run", "-m", "controller=gc,dygc", "gains.ky=0.1,0.3,1", *SHORT, f"hydra.sweep.dir={sweep}")
+    assert p.returncode == 0, p.stderr[-2000:]
+    jobs = job_dirs(sweep)
+    (jobs[0] / "run.h5").write_bytes(b"not an hdf5 file")  # corrupt log
+    (jobs[0] / "metrics.json").unlink()
+    (jobs[1] / "metrics.json").write_text("{ half-writ")  # half-written metrics
+    (jobs[2] / "run.h5").unlink()
+    (jobs[2] / "metrics.json").unlink()  # not run yet
+    df = collect(sweep)
+    assert list(df["status"][:3]) == ["broken", "broken", "pending"]
+    assert set(df["status"][3:]) <= {"completed", "diverged"}
+    p = cli("sweep-report", str(sweep))
+    assert p.returncode == 0, p.stderr
+    report = sweep / "report"
+    assert (report / "sweep.csv").exists() and (report / "sweep.md").exists()
+    assert (report / "divergence_map.png").exists() and any(report.glob("metric_*.png"))
+    text = (report / "sweep.md").read_text()
+    assert "broken" in text and "gains.ky" in text
+
+
+def test_sweep_report_needs_a_directory(tmp_path):
+    p = cli("sweep-report", str(tmp_path / "nope"))
+    assert p.returncode == 2 and "MULTIRUN_DIR" in p.stderr
+
+
+def test_swept_parameters_and_rows(tmp_path):
+    sweep = tmp_path / "p"
+    p = cli("run", "-m", "controller=gc,dygc", "gains.kb=2.0,3.0", "gains.ky=0.2,0.4", *SHORT,
+            f"hydra.sweep.dir={sweep}")  # fmt: skip
+    assert p.returncode == 0, p.stderr[-2000:]
+    df, paths = sweep_report(sweep)
+    assert len(df) == 8 and {"gains.kb", "gains.ky", "controller"} <= set(df.columns)
+    assert any(p.name.startswith("metric_quadrotor_tilt_rmse_deg") for p in paths)
