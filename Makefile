@@ -31,16 +31,17 @@ sweep: $(STAMP)
 	$(VENV)/bin/cable-yaw sweep-report outputs/multirun/make_sweep
 
 lint: $(STAMP)
-	$(PY) -m ruff check cable_yaw tests benchmarks
-	$(PY) -m ruff format --check cable_yaw tests benchmarks
+	$(PY) -m ruff check cable_yaw tests benchmarks experiments
+	$(PY) -m ruff format --check cable_yaw tests benchmarks experiments
 
 format: $(STAMP)
-	$(PY) -m ruff format cable_yaw tests benchmarks
-	$(PY) -m ruff check --fix cable_yaw tests benchmarks
+	$(PY) -m ruff format cable_yaw tests benchmarks experiments
+	$(PY) -m ruff check --fix cable_yaw tests benchmarks experiments
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_plant.py
 	$(PY) benchmarks/bench_closed_loop.py
+	$(PY) benchmarks/bench_sweep.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis

@@ -79,11 +79,14 @@ def to_run_config(cfg: DictConfig) -> RunConfig:
     return OmegaConf.to_object(cfg)
 
 
-def _with_searchpath(overrides: list[str]) -> list[str]:
-    """Add experiments/ to Hydra's search path (named sweeps: ``+experiment=NAME``)."""
-    if any(o.startswith("hydra.searchpath") for o in overrides):
-        return list(overrides)
-    return [*overrides, f"hydra.searchpath=[file://{EXPERIMENTS_DIR}]"]
+def _with_searchpath(args: list[str]) -> list[str]:
+    """Add experiments/ to Hydra's search path (named sweeps: ``+experiment=NAME``). The override
+    goes beside the first other override: Hydra's argparse wants the overrides contiguous."""
+    if any(a.startswith("hydra.searchpath") for a in args):
+        return list(args)
+    extra = f"hydra.searchpath=[file://{EXPERIMENTS_DIR}]"
+    i = next((k for k, a in enumerate(args) if "=" in a and not a.startswith("-")), len(args))
+    return [*args[:i], extra, *args[i:]]
 
 
 def _expand_sweep(overrides: list[str]) -> list[list[str]]:
@@ -241,6 +244,9 @@ def _cmd_run(args: list[str]) -> int:
         return int(exc.code or 0)
     except KeyboardInterrupt:
         return EXIT_INTERRUPTED
+    except (HydraException, OmegaConfBaseException, ValueError) as exc:
+        print(f"cable-yaw: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
     return EXIT_INTERRUPTED if "interrupted" in _statuses else 0
 
 

@@ -109,3 +109,9 @@ def test_swept_parameters_and_rows(tmp_path):
     df, paths = sweep_report(sweep)
     assert len(df) == 8 and {"gains.kb", "gains.ky", "controller"} <= set(df.columns)
     assert any(p.name.startswith("metric_quadrotor_tilt_rmse_deg") for p in paths)
+
+
+def test_slurm_launcher_config_composes():
+    p = cli("run", "hydra/launcher=slurm", "--cfg", "hydra")
+    assert p.returncode == 0, p.stderr
+    assert "SlurmLauncher" in p.stdout and "array_parallelism: 64" in p.stdout

@@ -1,0 +1,54 @@
+"""Sweep throughput (``make bench``): 150 s slow-scenario runs per minute through `cable-yaw run -m`,
+with the basic launcher (one process) and the joblib launcher (2 workers). Each job writes its
+run.h5 and metrics.json. The time of an empty sweep (start-up, validation) is subtracted.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+import time
+
+from rich.console import Console
+from rich.table import Table
+
+JOBS = 20
+
+
+def sweep_seconds(n_jobs: int, launcher: list[str]) -> float:
+    values = ",".join(f"{0.1 + 0.01 * k:.2f}" for k in range(n_jobs))
+    with tempfile.TemporaryDirectory() as out:
+        t = time.perf_counter()
+        subprocess.run(
+            [sys.executable, "-m", "cable_yaw.cli", "run", "-m", "traj=slow", f"gains.ky={values}", *launcher,
+             f"hydra.sweep.dir={out}/sweep"],
+            check=True, capture_output=True,
+        )  # fmt: skip
+        return time.perf_counter() - t
+
+
+def main() -> None:
+    console = Console(width=130)
+    table = Table(title=f"cable-yaw sweep throughput ({JOBS} slow runs of 192 s simulated each)")
+    for c in ("launcher", "wall time", "start-up (1 job)", "runs / minute", "target"):
+        table.add_column(c)
+    results = {}
+    for label, launcher in (
+        ("basic (one process)", []),
+        ("joblib, 2 workers", ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"]),
+    ):
+        sweep_seconds(2, launcher)  # warm caches
+        one = sweep_seconds(1, launcher)
+        total = sweep_seconds(JOBS, launcher)
+        rate = (JOBS - 1) / max(total - one, 1e-9) * 60.0
+        results[label] = rate
+        table.add_row(label, f"{total:.1f} s", f"{one:.1f} s", f"{rate:.0f}",
+                      "≥ 100" if "basic" in label else "≥ 1.6 x basic")  # fmt: skip
+    speedup = results["joblib, 2 workers"] / results["basic (one process)"]
+    table.add_row("joblib / basic", "", "", f"{speedup:.2f} x", "≥ 1.6 x")
+    console.print(table)
+
+
+if __name__ == "__main__":
+    main()
