@@ -25,6 +25,8 @@ from cable_yaw._jit import jit
 # always this small, and the series is several times cheaper than sin and cos.
 SMALL_ANGLE = 1e-2
 
+E3 = (0.0, 0.0, 1.0)  # e3, pointing down (gravity is +g e3)
+
 # --------------------------------------------------------------------------------------------
 # 3-vectors as tuples
 # --------------------------------------------------------------------------------------------

@@ -40,7 +40,8 @@ def _config_dict(config: Any) -> dict[str, Any]:
     return dict(config) if isinstance(config, Mapping) else {}
 
 
-def _lookup(config: Mapping[str, Any], dotted: str) -> Any:
+def config_lookup(config: Mapping[str, Any], dotted: str) -> Any:
+    """``config['a']['b']`` for ``dotted = 'a.b'``; None where a key is missing."""
     node: Any = config
     for part in dotted.split("."):
         if not isinstance(node, Mapping) or part not in node:
@@ -100,13 +101,13 @@ def compute_metrics(
 
     config = _config_dict(attrs.get("config"))
     if window is None:
-        window = _lookup(config, "eval.window")
+        window = config_lookup(config, "eval.window")
         if window is None:
             raise RunLogError("compute_metrics: no window given and the config has no eval.window")
     t0, t1 = (float(w) for w in window)
     if not (np.isfinite(t0) and np.isfinite(t1) and t0 <= t1):
         raise RunLogError(f"compute_metrics: window must be finite with t0 <= t1, got {[t0, t1]}")
-    f_max = _lookup(config, "plant.rotor_thrust_max")
+    f_max = config_lookup(config, "plant.rotor_thrust_max")
     f_max = DEFAULT_ROTOR_THRUST_MAX if f_max is None else float(f_max)
 
     t = get("time")

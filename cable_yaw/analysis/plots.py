@@ -31,7 +31,7 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from cable_yaw.analysis.metrics import DEFAULT_ROTOR_THRUST_MAX, SATURATION_TOL
+from cable_yaw.analysis.metrics import DEFAULT_ROTOR_THRUST_MAX, SATURATION_TOL, config_lookup
 from cable_yaw.io.runlog import RunLog, load_run
 
 __all__ = [
@@ -85,15 +85,6 @@ def new_figure(figsize: tuple[float, float], dpi: float = 100.0) -> Figure:
 def _config(log: RunLog) -> dict[str, Any]:
     cfg = log.attrs.get("config")
     return cfg if isinstance(cfg, dict) else {}
-
-
-def _lookup(cfg: Mapping[str, Any], dotted: str) -> Any:
-    node: Any = cfg
-    for part in dotted.split("."):
-        if not isinstance(node, Mapping) or part not in node:
-            return None
-        node = node[part]
-    return node
 
 
 def status_time(log: RunLog) -> float | None:
@@ -287,7 +278,7 @@ def rotor_saturation(log: RunLog) -> tuple[np.ndarray, np.ndarray]:
     A command within ``SATURATION_TOL`` N of a bound counts (the metrics' definition); f_max is the
     config's ``plant.rotor_thrust_max`` (default 4 N). Non-finite samples give NaN.
     """
-    f_max = _lookup(_config(log), "plant.rotor_thrust_max")
+    f_max = config_lookup(_config(log), "plant.rotor_thrust_max")
     f_max = DEFAULT_ROTOR_THRUST_MAX if f_max is None else float(f_max)
     f = log["quadrotors/rotor_thrust_command"].reshape(log.N, -1)
     finite = np.isfinite(f).all(axis=1)
@@ -368,7 +359,7 @@ def rod_points(log: RunLog) -> np.ndarray:
 
 def viewpoints(log: RunLog) -> np.ndarray:
     """The heading viewpoints (k, 2) x, y in m from the config (``heading.viewpoints``)."""
-    vp = _lookup(_config(log), "heading.viewpoints")
+    vp = config_lookup(_config(log), "heading.viewpoints")
     if vp is None:
         return np.zeros((0, 2))
     arr = np.asarray(vp, dtype=float)
@@ -419,7 +410,7 @@ class SceneGeometry:
         viewpoints (at altitude 0) and the vehicles of samples ``ks``."""
         t = self.log.time
         t_min = float(min((t[int(k)] for k in ks), default=t[0]))
-        period = _lookup(_config(self.log), "traj.period")
+        period = config_lookup(_config(self.log), "traj.period")
         lap = float(period) if isinstance(period, int | float) and period > 0 else 10.0
         ref = self.log["payload/position_desired"][t >= min(t_min, 0.0) - lap - 1e-9]
         ref = ref[np.isfinite(ref).all(axis=1)]

@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from cable_yaw.analysis.metrics import compute_metrics
@@ -166,11 +167,13 @@ def plot_metric(df: pd.DataFrame, metric: str, params: list[str], out: Path) -> 
     else:
         p, q = params[0], params[1]
         fig = new_figure((5.0 * len(ctrls), 4.2))
+        finite = data["_m"][np.isfinite(data["_m"])]
+        vmin, vmax = (finite.min(), finite.max()) if len(finite) else (None, None)  # one scale for all
         for k, c in enumerate(ctrls):
             ax = fig.add_subplot(1, len(ctrls), k + 1)
             sub = data if c == "all" else data[data["controller"].astype(str) == c]
             grid = sub.pivot_table(index=q, columns=p, values="_m", aggfunc="median")
-            im = ax.imshow(grid.values, origin="lower", aspect="auto", cmap="viridis")
+            im = ax.imshow(grid.values, origin="lower", aspect="auto", cmap="viridis", vmin=vmin, vmax=vmax)
             ax.set_xticks(
                 range(grid.shape[1]), [f"{v:g}" if isinstance(v, float) else v for v in grid.columns]
             )

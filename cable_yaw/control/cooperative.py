@@ -21,6 +21,7 @@ from cable_yaw.control.params import (
     PAYLOAD_GAINS_INERTIA_SCALED,
 )
 from cable_yaw.geometry import (
+    E3,
     add,
     axpy,
     cross,
@@ -50,8 +51,6 @@ from cable_yaw.plant.dynamics import attachment_acceleration
 from cable_yaw.plant.state import V0, W0, X0, cable_base
 from cable_yaw.scenario.heading import heading_command
 from cable_yaw.scenario.trajectory import payload_attitude_reference, payload_reference
-
-E3 = (0.0, 0.0, 1.0)
 
 
 @jit(inline="always")

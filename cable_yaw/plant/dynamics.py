@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from cable_yaw._jit import jit
 from cable_yaw.geometry import (
+    E3,
     add,
     axpy,
     col,
@@ -47,8 +48,6 @@ from cable_yaw.geometry import (
 from cable_yaw.params import MODEL_PAPER_RIGID_COUPLED
 from cable_yaw.plant.actuators import rotor_wrench
 from cable_yaw.plant.state import V0, W0, X0, cable_base, quad_base, rotor_base
-
-E3 = (0.0, 0.0, 1.0)
 
 
 @jit(inline="always")
