@@ -212,26 +212,12 @@ def _remove_hydra_dir(out_dir: Path) -> None:
 
 def _cmd_run(args: list[str]) -> int:
     multirun = "-m" in args or "--multirun" in args
-    hydra_flags = {
-        "-m",
-        "--multirun",
-        "--cfg",
-        "-c",
-        "--help",
-        "-h",
-        "--hydra-help",
-        "--info",
-        "-i",
-        "--resolve",
-    }
     if any(a in ("--help", "-h", "--hydra-help") for a in args):
         sys.argv = ["cable-yaw run", *args]
         _hydra_run()
         return 0
-    overrides = [a for a in args if a not in hydra_flags and not a.startswith("--")]
-    if "--cfg" in args or "-c" in args:  # `--cfg job PACKAGE`: its values are not overrides
-        i = args.index("--cfg") if "--cfg" in args else args.index("-c")
-        overrides = [a for a in overrides if a not in args[i + 1 : i + 3] or "=" in a]
+    # Hydra overrides are key=value, +key=value or ~key; the rest are Hydra's flags and their values
+    overrides = [a for a in args if not a.startswith("-") and ("=" in a or a.startswith("~"))]
     try:
         validate(overrides, multirun)
     except UsageError as exc:

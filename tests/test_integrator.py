@@ -50,6 +50,7 @@ def test_fourth_order_convergence(make_plant, rng, method):
     ref_state = _final_state(make_plant, y0, fcmd, dist, 2e-3 / 32, method)
     errs = [_state_distance(_final_state(make_plant, y0, fcmd, dist, h, method), ref_state, P.n) for h in hs]
     slope = np.polyfit(np.log(hs), np.log(errs), 1)[0]
+    print(f"{method}: order slope {slope:.2f}, errors {[f'{e:.1e}' for e in errs]}")
     assert 3.7 < slope < 4.3, (slope, errs)
 
 

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from rich.console import Console
-
 from cable_yaw.analysis.plots import (
     figure_attitude_errors,
     figure_payload_position_error,
@@ -18,6 +16,7 @@ from cable_yaw.analysis.plots import (
     new_figure,
     save_figure,
 )
+from cable_yaw.analysis.report import make_console
 from cable_yaw.io.runlog import load_run, write_text_atomic
 from cable_yaw.sim.campaign import Job, run_campaign
 
@@ -98,7 +97,7 @@ def speed_sweep_figure(results: dict, out: Path) -> tuple[list[Path], str]:
 
 
 def reproduce_figures(table_jobs: list[Job], speed_jobs: list[Job], out: Path, runs: Path) -> list[Path]:
-    console = Console()
+    console = make_console()
     with console.status("runs for the figures (reused where finished)"):
         results = run_campaign(table_jobs + speed_jobs, runs)
     paths = paper_figures(results, out)

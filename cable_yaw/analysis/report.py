@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -10,6 +11,12 @@ from typing import Any
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
+
+
+def make_console() -> Console:
+    """A rich console; when output goes to a file or pipe (80 columns by default) wide enough
+    for the paper's tables."""
+    return Console() if sys.stdout.isatty() else Console(width=150)
 
 
 @contextmanager

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -173,7 +174,11 @@ def plot_metric(df: pd.DataFrame, metric: str, params: list[str], out: Path) -> 
             ax = fig.add_subplot(1, len(ctrls), k + 1)
             sub = data if c == "all" else data[data["controller"].astype(str) == c]
             grid = sub.pivot_table(index=q, columns=p, values="_m", aggfunc="median")
-            im = ax.imshow(grid.values, origin="lower", aspect="auto", cmap="viridis", vmin=vmin, vmax=vmax)
+            with warnings.catch_warnings():  # a one-cell-wide grid (a partial sweep) is still drawn
+                warnings.simplefilter("ignore", UserWarning)
+                im = ax.imshow(
+                    grid.values, origin="lower", aspect="auto", cmap="viridis", vmin=vmin, vmax=vmax
+                )
             ax.set_xticks(
                 range(grid.shape[1]), [f"{v:g}" if isinstance(v, float) else v for v in grid.columns]
             )
@@ -208,7 +213,9 @@ def plot_divergence_map(df: pd.DataFrame, params: list[str], out: Path) -> list[
             ax.set_ylabel("fraction completed")
         else:
             grid = sub.pivot_table(index=q, columns=p, values="_ok", aggfunc="mean")
-            im = ax.imshow(grid.values, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)
+                im = ax.imshow(grid.values, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0, vmax=1)
             ax.set_xticks(
                 range(grid.shape[1]), [f"{v:g}" if isinstance(v, float) else v for v in grid.columns]
             )
@@ -233,6 +240,7 @@ def sweep_report(multirun_dir: str | Path, out: str | Path | None = None) -> tup
     head += [f"Swept: {', '.join(params) or '—'}", ""]
     paths.append(write_text_atomic(out / "sweep.md", "\n".join(head) + "\n" + to_markdown(df)))
     ok = df[df["status"].isin(["completed", "diverged", "interrupted"])] if len(df) else df
+    params = swept_parameters(ok) if len(ok) else []  # plot over what the finished jobs cover
     if len(ok) and params:
         for metric in PLOTTED:
             paths += plot_metric(ok, metric, params, out)

@@ -181,15 +181,16 @@ def write_table(t: ComparisonTable, stem: Path) -> list[Path]:
 
 
 def rich_table(t: ComparisonTable):
+    from rich.markup import escape
     from rich.table import Table
 
-    table = Table(title=t.title, caption=t.note, caption_justify="left")
+    table = Table(title=escape(t.title), caption=escape(t.note), caption_justify="left")
     for i, h in enumerate(t.header[1:]):
-        table.add_column(h, justify="left" if i == 0 else "right")
+        table.add_column(escape(h), justify="left" if i == 0 else "right")
     section = None
     for r in t.formatted():
         if r[0] != section:
             section = r[0]
-            table.add_row(f"[italic]{section}[/italic]", *[""] * (len(t.header) - 2))
-        table.add_row(*r[1:])
+            table.add_row(f"[italic]{escape(section)}[/italic]", *[""] * (len(t.header) - 2))
+        table.add_row(*(escape(c) for c in r[1:]))
     return table

@@ -13,6 +13,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
 from cable_yaw.analysis.paper_values import TABLE5_SLOW, TABLE6_FAST
+from cable_yaw.analysis.report import make_console
 from cable_yaw.analysis.tables import (
     ComparisonTable,
     comparison_from_logs,
@@ -63,7 +64,7 @@ def build_tables(results: dict, readings=tuple(READINGS)) -> dict[str, Compariso
 def reproduce_tables(
     jobs: list[Job], out: Path, console: Console | None = None
 ) -> dict[str, ComparisonTable]:
-    console = console or Console()
+    console = console or make_console()
     progress = Progress(
         TextColumn("[bold]runs"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.description}"),
         TimeElapsedColumn(), console=console,
