@@ -32,13 +32,13 @@ E3 = (0.0, 0.0, 1.0)  # e3, pointing down (gravity is +g e3)
 # --------------------------------------------------------------------------------------------
 
 
-@jit(inline="always")
+@jit
 def load3(a, i):
     """Read the 3-vector ``a[i:i+3]`` of a flat array as a tuple."""
     return (a[i], a[i + 1], a[i + 2])
 
 
-@jit(inline="always")
+@jit
 def store3(a, i, v):
     """Write the 3-tuple ``v`` into ``a[i:i+3]``."""
     a[i] = v[0]
@@ -46,13 +46,13 @@ def store3(a, i, v):
     a[i + 2] = v[2]
 
 
-@jit(inline="always")
+@jit
 def row3(a, i):
     """Row i of an (m, 3) array as a tuple."""
     return (a[i, 0], a[i, 1], a[i, 2])
 
 
-@jit(inline="always")
+@jit
 def store_row3(a, i, v):
     """a[i, 0:3] = v for an (m, 3) array (indexing the 2-D array directly: no row view)."""
     a[i, 0] = v[0]
@@ -60,50 +60,50 @@ def store_row3(a, i, v):
     a[i, 2] = v[2]
 
 
-@jit(inline="always")
+@jit
 def add(a, b):
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
-@jit(inline="always")
+@jit
 def sub(a, b):
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
-@jit(inline="always")
+@jit
 def scale(s, a):
     return (s * a[0], s * a[1], s * a[2])
 
 
-@jit(inline="always")
+@jit
 def axpy(s, a, b):
     """``s * a + b``."""
     return (s * a[0] + b[0], s * a[1] + b[1], s * a[2] + b[2])
 
 
-@jit(inline="always")
+@jit
 def dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@jit(inline="always")
+@jit
 def cross(a, b):
     """``a x b`` (= hat(a) b)."""
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@jit(inline="always")
+@jit
 def norm(a):
     return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
 
 
-@jit(inline="always")
+@jit
 def perp(q, a):
     """Projection of ``a`` on the plane normal to the unit vector ``q``: (I - q q^T) a = -hat(q)^2 a."""
     return axpy(-dot(q, a), q, a)
 
 
-@jit(inline="always")
+@jit
 def normalize(a):
     """a / |a| (the caller guarantees a != 0)."""
     return scale(1.0 / norm(a), a)
@@ -128,31 +128,31 @@ def log_so3(m):
 # --------------------------------------------------------------------------------------------
 
 
-@jit(inline="always")
+@jit
 def load33(a, i):
     """Read the row-major 3x3 matrix ``a[i:i+9]`` of a flat array as a 9-tuple."""
     return (a[i], a[i + 1], a[i + 2], a[i + 3], a[i + 4], a[i + 5], a[i + 6], a[i + 7], a[i + 8])
 
 
-@jit(inline="always")
+@jit
 def store33(a, i, m):
     for j in range(9):
         a[i + j] = m[j]
 
 
-@jit(inline="always")
+@jit
 def row9(a, i):
     """Row i of an (m, 9) array (row-major matrices) as a 9-tuple."""
     return (a[i, 0], a[i, 1], a[i, 2], a[i, 3], a[i, 4], a[i, 5], a[i, 6], a[i, 7], a[i, 8])
 
 
-@jit(inline="always")
+@jit
 def store_row9(a, i, m):
     for j in range(9):
         a[i, j] = m[j]
 
 
-@jit(inline="always")
+@jit
 def mat_at(a, i):
     """Matrix i of an (m, 3, 3) array as a 9-tuple (no view of a[i] is made: views cost
     reference-count updates in compiled loops)."""
@@ -160,13 +160,13 @@ def mat_at(a, i):
             a[i, 2, 0], a[i, 2, 1], a[i, 2, 2])  # fmt: skip
 
 
-@jit(inline="always")
+@jit
 def mat_from_array(a):
     """A (3, 3) numpy array as a 9-tuple."""
     return (a[0, 0], a[0, 1], a[0, 2], a[1, 0], a[1, 1], a[1, 2], a[2, 0], a[2, 1], a[2, 2])
 
 
-@jit(inline="always")
+@jit
 def matvec(m, v):
     """``M v``."""
     return (
@@ -176,7 +176,7 @@ def matvec(m, v):
     )
 
 
-@jit(inline="always")
+@jit
 def matTvec(m, v):
     """``M^T v``."""
     return (
@@ -186,13 +186,13 @@ def matTvec(m, v):
     )
 
 
-@jit(inline="always")
+@jit
 def col(m, j):
     """Column ``j`` of ``M`` (for an attitude: body axis b_{j+1} in inertial coordinates)."""
     return (m[j], m[3 + j], m[6 + j])
 
 
-@jit(inline="always")
+@jit
 def matmul(a, b):
     """``A B``."""
     return (
@@ -208,7 +208,7 @@ def matmul(a, b):
     )
 
 
-@jit(inline="always")
+@jit
 def matTmul(a, b):
     """``A^T B``."""
     return (
@@ -224,7 +224,7 @@ def matTmul(a, b):
     )
 
 
-@jit(inline="always")
+@jit
 def outer(a, b):
     """``a b^T`` as a 9-tuple."""
     return (
@@ -234,20 +234,20 @@ def outer(a, b):
     )  # fmt: skip
 
 
-@jit(inline="always")
+@jit
 def madd(a, b):
     """``A + B`` for 9-tuples."""
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3], a[4] + b[4],
             a[5] + b[5], a[6] + b[6], a[7] + b[7], a[8] + b[8])  # fmt: skip
 
 
-@jit(inline="always")
+@jit
 def mscale(s, a):
     """``s A`` for a 9-tuple."""
     return (s * a[0], s * a[1], s * a[2], s * a[3], s * a[4], s * a[5], s * a[6], s * a[7], s * a[8])
 
 
-@jit(inline="always")
+@jit
 def transpose(m):
     return (m[0], m[3], m[6], m[1], m[4], m[7], m[2], m[5], m[8])
 
@@ -281,25 +281,25 @@ def orthonormalize(m):
     return m
 
 
-@jit(inline="always")
+@jit
 def hat(a):
     """hat(a) as a 9-tuple: hat(a) b = a x b."""
     return (0.0, -a[2], a[1], a[2], 0.0, -a[0], -a[1], a[0], 0.0)
 
 
-@jit(inline="always")
+@jit
 def vee(m):
     """vee of the skew part of ``M``: vee(hat(a)) = a (reads the lower-triangular entries)."""
     return (m[7], m[2], m[3])
 
 
-@jit(inline="always")
+@jit
 def vee_skew(m):
     """vee((M - M^T)/2): the vee of the skew-symmetric part of ``M``."""
     return (0.5 * (m[7] - m[5]), 0.5 * (m[2] - m[6]), 0.5 * (m[3] - m[1]))
 
 
-@jit(inline="always")
+@jit
 def rodrigues_coefficients(theta):
     """(a, b) of Rodrigues' formula (K1) exp(hat(theta)) = I + a hat(theta) + b hat(theta)^2:
     a = sin|theta|/|theta|, b = (1 - cos|theta|)/|theta|^2, by their series below SMALL_ANGLE."""
@@ -330,7 +330,7 @@ def exp_so3(theta):
     )
 
 
-@jit(inline="always")
+@jit
 def rotate_left(theta, v):
     """exp(hat(theta)) v without forming the matrix: v + a theta x v + b theta x (theta x v)."""
     a, b = rodrigues_coefficients(theta)
@@ -356,7 +356,7 @@ def rotate_right(R, theta):
     )  # fmt: skip
 
 
-@jit(inline="always")
+@jit
 def dexpinv_right(theta, w):
     """Corrected Lie-algebra rate for a right action R = R_k exp(hat(theta)), R' = R hat(w) (K2).
 
@@ -372,7 +372,7 @@ def dexpinv_right(theta, w):
     )
 
 
-@jit(inline="always")
+@jit
 def dexpinv_left(phi, w):
     """As :func:`dexpinv_right` for a left action q = exp(hat(phi)) q_k, q' = w x q (K2):
     phi' = w - phi x w / 2 + phi x (phi x w) / 12."""

@@ -167,3 +167,79 @@ def test_fast_scenario_diverges_and_is_recorded(tmp_path):
     log = load_run(tmp_path / "run.h5")
     assert log.attrs["status"] == "diverged" and abs(log.time[-1] - res.status_time) < 0.02
     assert res.metrics["status"] == "diverged"
+
+
+def test_log_rows_land_in_their_datasets():
+    """Each controller output of a log sample reaches its own schema dataset, and the derived
+    quadrotor positions, velocities and wrench are those of the logged state."""
+    from cable_yaw.control.state import make_ctrl_state
+    from cable_yaw.plant.actuators import rotor_wrench
+    from cable_yaw.plant.state import StateView
+    from cable_yaw.sim.closed_loop import make_log_buffers
+    from cable_yaw.sim.closed_loop import _log_sample as log_sample
+    from cable_yaw.sim.runner import assemble_datasets, initial_state
+
+    pp = prepare(compose(["sim.t_end=0.1"]))
+    n = pp.P.n
+    rng = np.random.default_rng(7)
+    CS = make_ctrl_state(n)
+    for a in CS:
+        a[...] = rng.normal(size=a.shape)
+    y = initial_state(pp) + 1e-3 * rng.normal(size=initial_state(pp).shape)
+    dist = rng.normal(size=(n + 1, 6))
+    LB = make_log_buffers(3, n)
+    log_sample(1, 0.25, y, CS, dist, LB)
+    d = assemble_datasets(LB, 2, pp)
+    expected = {
+        "payload/position_desired": CS.x0d, "payload/velocity_desired": CS.v0d,
+        "payload/attitude_desired": CS.R0d.reshape(3, 3), "payload/force_desired": CS.Fd,
+        "payload/moment_desired": CS.Md, "estimates/payload_force": CS.est_x0,
+        "estimates/payload_moment": CS.est_R0, "cables/direction_desired": CS.qd,
+        "quadrotors/force_command": CS.u, "quadrotors/heading_command": CS.b1d,
+        "quadrotors/moment_command": CS.M_cmd, "estimates/quadrotor_force": CS.est_xi,
+        "quadrotors/attitude_desired": CS.Rd.reshape(n, 3, 3), "quadrotors/rotor_thrust_command": CS.rotor_cmd,
+        "disturbances/payload_force": dist[0, :3], "disturbances/quadrotor_moment": dist[1:, 3:],
+        "payload/attitude": y[6:15].reshape(3, 3),
+    }  # fmt: skip
+    for path, want in expected.items():
+        np.testing.assert_array_equal(d[path][1], want, err_msg=path)
+    assert d["tau"][1] == 0.25 and np.all(d["quadrotors/force_command"][0] == 0.0)
+    s = StateView(y, n)
+    np.testing.assert_allclose(d["quadrotors/position"][1], s.quad_positions(pp.P), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(d["quadrotors/velocity"][1], s.quad_velocities(pp.P), rtol=0, atol=1e-14)
+    for i in range(n):
+        f, M = rotor_wrench(*s.f[i], pp.P.lever, pp.P.c_tau)
+        assert abs(d["quadrotors/thrust"][1, i] - f) < 1e-13
+        np.testing.assert_allclose(d["quadrotors/moment"][1, i], M, rtol=0, atol=1e-14)
+
+
+def test_batched_state_view_matches_row_by_row():
+    from cable_yaw.plant.state import StateView
+
+    pp = prepare(compose(["sim.t_end=0.1"]))
+    rng = np.random.default_rng(3)
+    from cable_yaw.sim.runner import initial_state
+
+    Y = initial_state(pp) + 0.05 * rng.normal(size=(5, initial_state(pp).size))
+    batch = StateView(Y, pp.P.n)
+    for k in range(5):
+        row = StateView(Y[k], pp.P.n)
+        np.testing.assert_allclose(batch.quad_positions(pp.P)[k], row.quad_positions(pp.P), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(batch.quad_velocities(pp.P)[k], row.quad_velocities(pp.P), rtol=0, atol=1e-15)
+        np.testing.assert_array_equal(batch.R[k], row.R)
+    batch.l[2] = 9.0  # views write through
+    assert Y[2, 18 + 6] == 9.0
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_a_non_finite_state_is_caught(bad):
+    from cable_yaw.sim.closed_loop import REASONS, _diverged
+    from cable_yaw.sim.runner import initial_state
+
+    pp = prepare(compose(["sim.t_end=0.1"]))
+    y = initial_state(pp)
+    assert _diverged(y, pp.P, pp.limits, 0.0) == 0
+    for j in (0, 17, y.size - 1):
+        z = y.copy()
+        z[j] = bad
+        assert REASONS[_diverged(z, pp.P, pp.limits, 0.0)] == "non-finite state", j

@@ -17,7 +17,7 @@ from cable_yaw.plant.actuators import allocate
 from cable_yaw.plant.state import quad_base
 
 
-@jit
+@jit(inline="always")
 def attitude_update(y, P, C, CS):
     """Rotor commands for every quadrotor into ``CS.rotor_cmd`` (n, 4), the demanded moments into
     ``CS.M_cmd`` (n, 3), and one Euler step of the attitude integrals ``CS.integ``."""

@@ -81,11 +81,11 @@ def desired_attitude(u, b1d):
 
 
 @jit
-def cooperative_update(tau, y, P, C, TP, HP, CS, accel_oracle):
+def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
     """One cooperative update at simulation time ``tau`` (s) from plant state ``y``.
 
-    ``accel_oracle`` (6,) holds the plant's last (xddot0, Omegadot0) for ``accel_source =
-    oracle``. Returns |e_x0| (m) for the divergence check.
+    ``dy_last`` (18 + 24n,) is the plant's derivative at the start of the last step: its
+    xddot0 and Omegadot0 slots are the accelerations used with ``accel_source = oracle``. Returns |e_x0| (m) for the divergence check.
     """
     n = P.n
     first = CS.flags[0] == 0.0
@@ -141,8 +141,8 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, accel_oracle):
         sum_mu = add(sum_mu, mu)
         sum_mu_moment = add(sum_mu_moment, cross(row3(P.rho, i), matTvec(R0, mu)))
     if C.accel_source == ACCEL_ORACLE:
-        acc0 = sub((accel_oracle[0], accel_oracle[1], accel_oracle[2]), scale(P.g, E3))
-        Wdot0 = (accel_oracle[3], accel_oracle[4], accel_oracle[5])
+        acc0 = sub(load3(dy_last, V0), scale(P.g, E3))
+        Wdot0 = load3(dy_last, W0)
     else:
         acc0 = scale(1.0 / P.m0, sum_mu)
         Wdot0 = matvec(P.J0inv, sub(sum_mu_moment, cross(W0v, matvec(P.J0, W0v))))

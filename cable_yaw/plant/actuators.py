@@ -48,7 +48,7 @@ def unmix(f, M, lever, c_tau, j):
     return 0.25 * (f + (_S1[j] * M[0] + _S2[j] * M[1]) / lever + _S3[j] * M[2] / c_tau)
 
 
-@jit
+@jit(inline="always")
 def allocate(f, M, lever, c_tau, f_max, mode):
     """(M1): rotor thrust commands for the demanded thrust f (N) and body moment M (3-tuple, N m).
 

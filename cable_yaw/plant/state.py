@@ -55,41 +55,51 @@ def state_size(n: int) -> int:
 
 
 class StateView:
-    """Named numpy views into a state vector (writes go through to ``y``).
+    """Named numpy views into a state vector ``y`` (S,) or a batch of them (..., S), e.g. a log of
+    states (N, S); writes go through to ``y``.
 
-    Attributes: ``x0, v0`` (3,); ``R0`` (3, 3); ``Omega0`` (3,); ``q, omega`` (n, 3); ``l, ldot``
-    (n,); ``R`` (n, 3, 3); ``Omega`` (n, 3); ``f`` (n, 4). Frames as in the module docstring.
+    Attributes (with the batch's leading dimensions first): ``x0, v0`` (3,); ``R0`` (3, 3);
+    ``Omega0`` (3,); ``q, omega`` (n, 3); ``l, ldot`` (n,); ``R`` (n, 3, 3); ``Omega`` (n, 3);
+    ``f`` (n, 4). Frames as in the module docstring.
     """
 
     def __init__(self, y: np.ndarray, n: int):
-        if y.shape != (state_size(n),):
-            raise ValueError(f"state vector has shape {y.shape}, expected ({state_size(n)},) for n = {n}")
+        if y.ndim < 1 or y.shape[-1] != state_size(n):
+            raise ValueError(f"state vector has shape {y.shape}, expected (..., {state_size(n)}) for n = {n}")
         self.y, self.n = y, n
-        self.x0 = y[X0 : X0 + 3]
-        self.v0 = y[V0 : V0 + 3]
-        self.R0 = y[R0 : R0 + 9].reshape(3, 3)
-        self.Omega0 = y[W0 : W0 + 3]
-        cab = y[CABLE0 : CABLE0 + CABLE_STRIDE * n].reshape(n, CABLE_STRIDE)
-        self.q, self.omega, self.l, self.ldot = cab[:, 0:3], cab[:, 3:6], cab[:, 6], cab[:, 7]
+        lead = y.shape[:-1]  # splitting the last axis is always a view, batch or not
+        self.x0 = y[..., X0 : X0 + 3]
+        self.v0 = y[..., V0 : V0 + 3]
+        self.R0 = y[..., R0 : R0 + 9].reshape(*lead, 3, 3)
+        self.Omega0 = y[..., W0 : W0 + 3]
+        cab = y[..., CABLE0 : CABLE0 + CABLE_STRIDE * n].reshape(*lead, n, CABLE_STRIDE)
+        self.q, self.omega, self.l, self.ldot = cab[..., 0:3], cab[..., 3:6], cab[..., 6], cab[..., 7]
         b = quad_base(n, 0)
-        quad = y[b : b + QUAD_STRIDE * n].reshape(n, QUAD_STRIDE)
-        self.R = quad[:, 0:9].reshape(n, 3, 3)
-        self.Omega = quad[:, 9:12]
+        quad = y[..., b : b + QUAD_STRIDE * n].reshape(*lead, n, QUAD_STRIDE)
+        self.R = quad[..., 0:9].reshape(*lead, n, 3, 3)
+        self.Omega = quad[..., 9:12]
         b = rotor_base(n, 0)
-        self.f = y[b : b + ROTOR_STRIDE * n].reshape(n, ROTOR_STRIDE)
+        self.f = y[..., b : b + ROTOR_STRIDE * n].reshape(*lead, n, ROTOR_STRIDE)
+
+    def _rotated(self, v: np.ndarray) -> np.ndarray:
+        """R0 v_i for body vectors v (..., n, 3) or (n, 3) -> (..., n, 3), inertial."""
+        return np.einsum("...jk,...ik->...ij", self.R0, v)
 
     def quad_positions(self, params: PlantParams) -> np.ndarray:
-        """x_i = x0 + R0 rho_i - l_i q_i (8), (n, 3), inertial, m."""
-        return self.x0 + np.asarray(params.rho) @ self.R0.T - self.l[:, None] * self.q
+        """x_i = x0 + R0 rho_i - l_i q_i (8), (..., n, 3), inertial, m."""
+        return self.attachment_points(params) - self.l[..., None] * self.q
 
     def quad_velocities(self, params: PlantParams) -> np.ndarray:
-        """dx_i/dt = v0 + R0 (Omega0 x rho_i) - ldot_i q_i - l_i omega_i x q_i (8), (n, 3), m/s."""
-        att = np.cross(self.Omega0, np.asarray(params.rho)) @ self.R0.T
-        return self.v0 + att - self.ldot[:, None] * self.q - self.l[:, None] * np.cross(self.omega, self.q)
+        """dx_i/dt = v0 + R0 (Omega0 x rho_i) - ldot_i q_i - l_i omega_i x q_i (8), (..., n, 3), m/s."""
+        att = self._rotated(np.cross(self.Omega0[..., None, :], np.asarray(params.rho)))
+        return (
+            self.v0[..., None, :] + att - self.ldot[..., None] * self.q
+            - self.l[..., None] * np.cross(self.omega, self.q)
+        )  # fmt: skip
 
     def attachment_points(self, params: PlantParams) -> np.ndarray:
-        """x0 + R0 rho_i, (n, 3), inertial, m."""
-        return self.x0 + np.asarray(params.rho) @ self.R0.T
+        """x0 + R0 rho_i, (..., n, 3), inertial, m."""
+        return self.x0[..., None, :] + self._rotated(np.asarray(params.rho))
 
 
 def hover_tensions(params: PlantParams) -> np.ndarray:

@@ -27,7 +27,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from cable_yaw._jit import jit
+from cable_yaw._jit import jit, jit_alloc
 from cable_yaw.config import PREP_MODES, TrajectoryConfig
 from cable_yaw.params import _choice, _fail, _positive
 
@@ -220,7 +220,7 @@ def payload_attitude_reference(tau, TP):
     return R0d, (0.0, 0.0, psidot), (0.0, 0.0, psiddot)
 
 
-@jit
+@jit_alloc
 def sample_payload_reference(taus, TP):
     """:func:`payload_reference` at each time of the float array ``taus`` (K,) s, for analysis,
     plots and tests (allocates; not for the per-step path). Returns four (K, 3) arrays x, v, a, j."""

@@ -105,24 +105,28 @@ def _project_cable_rates(y, n):
 
 @jit
 def rkmk4_step(y, h, P, fcmd, dist, ws):
-    """One RKMK4 step of length h (s) in place on y (18 + 24n,), inputs held (K2)."""
+    """One RKMK4 step of length h (s) in place on y (18 + 24n,), inputs held (K2).
+
+    Stage s starts from y moved by a_s (h times the previous stage's rates), a = (0, 1/2, 1/2, 1);
+    one call site per kernel keeps the inlined code small."""
     n = P.n
     N = y.shape[0]
     G = 2 * n + 1
     k, ys, kap, theta = ws.k, ws.ys, ws.kap, ws.theta
-    coeffs = (0.5, 0.5, 1.0)
-    rhs(y, P, fcmd, dist, k[0], ws.tension)
-    theta[:] = 0.0
-    _stage_rates(y, theta, n, kap[0])
-    for s in range(1, 4):
-        a = coeffs[s - 1] * h
-        for j in range(N):
-            ys[j] = y[j] + a * k[s - 1, j]
-        for g in range(G):
-            for d in range(3):
-                theta[g, d] = a * kap[s - 1, g, d]
-        _move_groups(y, ys, theta, n)
-        rhs(ys, P, fcmd, dist, k[s], ws.scratch)
+    for s in range(4):
+        if s == 0:
+            for j in range(N):
+                ys[j] = y[j]
+            theta[:] = 0.0
+        else:
+            a = (0.5 if s < 3 else 1.0) * h
+            for j in range(N):
+                ys[j] = y[j] + a * k[s - 1, j]
+            for g in range(G):
+                for d in range(3):
+                    theta[g, d] = a * kap[s - 1, g, d]
+            _move_groups(y, ys, theta, n)
+        rhs(ys, P, fcmd, dist, k[s], ws.tension if s == 0 else ws.scratch)
         _stage_rates(ys, theta, n, kap[s])
     w = h / 6.0
     for g in range(G):
@@ -140,14 +144,11 @@ def rk4_projected_step(y, h, P, fcmd, dist, ws):
     n = P.n
     N = y.shape[0]
     k, ys = ws.k, ws.ys
-    coeffs = (0.5, 0.5, 1.0)
-    rhs(y, P, fcmd, dist, k[0], ws.tension)
-    group_rates(y, n, k[0])
-    for s in range(1, 4):
-        a = coeffs[s - 1] * h
+    for s in range(4):
+        a = 0.0 if s == 0 else (0.5 if s < 3 else 1.0) * h
         for j in range(N):
-            ys[j] = y[j] + a * k[s - 1, j]
-        rhs(ys, P, fcmd, dist, k[s], ws.scratch)
+            ys[j] = y[j] + a * k[s - 1, j] if s > 0 else y[j]
+        rhs(ys, P, fcmd, dist, k[s], ws.tension if s == 0 else ws.scratch)
         group_rates(ys, n, k[s])
     w = h / 6.0
     for j in range(N):

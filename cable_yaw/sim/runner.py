@@ -26,15 +26,19 @@ from cable_yaw.control.params import ControlParams, make_control_params
 from cable_yaw.control.state import make_ctrl_state
 from cable_yaw.io.runlog import compute_errors, write_json_atomic, write_run, yaml_dump
 from cable_yaw.params import PlantParams, StepParams, _fail, _positive, make_plant_params, make_step_params
-from cable_yaw.plant.state import hover_state
+from cable_yaw.plant.actuators import mixer_matrix
+from cable_yaw.plant.state import StateView, hover_state
 from cable_yaw.scenario.disturbance import make_disturbance_params
 from cable_yaw.scenario.heading import make_heading_params
 from cable_yaw.scenario.trajectory import make_traj_params
 from cable_yaw.sim.closed_loop import (
     DIVERGED,
+    PAYLOAD_RECORD,
+    QUAD_RECORD,
     REASONS,
     DivergenceLimits,
     make_log_buffers,
+    record_slices,
     run_chunk,
 )
 from cable_yaw.sim.integrator import make_workspace
@@ -158,48 +162,54 @@ def simulate(pp: Prepared, progress: Callable[[float, float], None] | None = Non
 
 
 def assemble_datasets(LB, N: int, pp: Prepared) -> dict[str, np.ndarray]:
-    """The log schema's datasets (without /errors/) from the first N samples of the buffers."""
-    n = pp.P.n
-    m3 = lambda a: a[:N].reshape(N, 3, 3)  # noqa: E731
-    mq3 = lambda a: a[:N].reshape(N, n, 3, 3)  # noqa: E731
+    """The log schema's datasets (without /errors/) from the first N samples of the buffers:
+    the states are split by :class:`StateView`, the quadrotor positions and velocities follow
+    from (8), and the thrust and moment from the mixer (23) of the actual rotor thrusts."""
+    P = pp.P
+    n = P.n
+    s = StateView(LB.y[:N], n)
+    pay = {k: LB.payload[:N, sl] for k, sl in record_slices(PAYLOAD_RECORD).items()}
+    quad = {k: LB.quad[:N, :, sl] for k, sl in record_slices(QUAD_RECORD).items()}
+    wrench = np.einsum("jk,...k->...j", mixer_matrix(P.lever, P.c_tau), s.f)  # (N, n, 4): f, M
     d = LB.dist[:N]
+    c = np.ascontiguousarray
     return {
         "time": LB.tau[:N] - pp.TP.tau0,
         "tau": LB.tau[:N].copy(),
-        "payload/position": LB.x0[:N].copy(),
-        "payload/velocity": LB.v0[:N].copy(),
-        "payload/angular_velocity": LB.W0[:N].copy(),
-        "payload/attitude": m3(LB.R0).copy(),
-        "payload/position_desired": LB.x0d[:N].copy(),
-        "payload/velocity_desired": LB.v0d[:N].copy(),
-        "payload/attitude_desired": m3(LB.R0d).copy(),
-        "payload/force_desired": LB.Fd[:N].copy(),
-        "payload/moment_desired": LB.Md[:N].copy(),
-        "cables/direction": LB.q[:N].copy(),
-        "cables/angular_velocity": LB.w[:N].copy(),
-        "cables/direction_desired": LB.qd[:N].copy(),
-        "cables/length": LB.l[:N].copy(),
-        "cables/length_rate": LB.ld[:N].copy(),
-        "cables/tension": LB.T[:N].copy(),
-        "quadrotors/position": LB.xq[:N].copy(),
-        "quadrotors/velocity": LB.vq[:N].copy(),
-        "quadrotors/attitude": mq3(LB.Rq).copy(),
-        "quadrotors/attitude_desired": mq3(LB.Rd).copy(),
-        "quadrotors/angular_velocity": LB.Wq[:N].copy(),
-        "quadrotors/force_command": LB.u[:N].copy(),
-        "quadrotors/heading_command": LB.b1d[:N].copy(),
-        "quadrotors/thrust": LB.thrust[:N].copy(),
-        "quadrotors/moment": LB.moment[:N].copy(),
-        "quadrotors/moment_command": LB.M_cmd[:N].copy(),
-        "quadrotors/rotor_thrust": LB.rotor[:N].copy(),
-        "quadrotors/rotor_thrust_command": LB.rotor_cmd[:N].copy(),
-        "disturbances/payload_force": d[:, 0, :3].copy(),
-        "disturbances/payload_moment": d[:, 0, 3:].copy(),
-        "disturbances/quadrotor_force": d[:, 1:, :3].copy(),
-        "disturbances/quadrotor_moment": d[:, 1:, 3:].copy(),
-        "estimates/payload_force": LB.est_x0[:N].copy(),
-        "estimates/payload_moment": LB.est_R0[:N].copy(),
-        "estimates/quadrotor_force": LB.est_xi[:N].copy(),
+        "payload/position": c(s.x0),
+        "payload/velocity": c(s.v0),
+        "payload/angular_velocity": c(s.Omega0),
+        "payload/attitude": c(s.R0),
+        "payload/position_desired": c(pay["x0d"]),
+        "payload/velocity_desired": c(pay["v0d"]),
+        "payload/attitude_desired": pay["R0d"].reshape(N, 3, 3).copy(),
+        "payload/force_desired": c(pay["Fd"]),
+        "payload/moment_desired": c(pay["Md"]),
+        "cables/direction": c(s.q),
+        "cables/angular_velocity": c(s.omega),
+        "cables/direction_desired": c(quad["qd"]),
+        "cables/length": c(s.l),
+        "cables/length_rate": c(s.ldot),
+        "cables/tension": LB.tension[:N].copy(),
+        "quadrotors/position": s.quad_positions(P),
+        "quadrotors/velocity": s.quad_velocities(P),
+        "quadrotors/attitude": c(s.R),
+        "quadrotors/attitude_desired": quad["Rd"].reshape(N, n, 3, 3).copy(),
+        "quadrotors/angular_velocity": c(s.Omega),
+        "quadrotors/force_command": c(quad["u"]),
+        "quadrotors/heading_command": c(quad["b1d"]),
+        "quadrotors/thrust": c(wrench[..., 0]),
+        "quadrotors/moment": c(wrench[..., 1:]),
+        "quadrotors/moment_command": c(quad["M_cmd"]),
+        "quadrotors/rotor_thrust": c(s.f),
+        "quadrotors/rotor_thrust_command": c(quad["rotor_cmd"]),
+        "disturbances/payload_force": c(d[:, 0, :3]),
+        "disturbances/payload_moment": c(d[:, 0, 3:]),
+        "disturbances/quadrotor_force": c(d[:, 1:, :3]),
+        "disturbances/quadrotor_moment": c(d[:, 1:, 3:]),
+        "estimates/payload_force": c(pay["est_x0"]),
+        "estimates/payload_moment": c(pay["est_R0"]),
+        "estimates/quadrotor_force": c(quad["est_xi"]),
     }
 
 
