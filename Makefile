@@ -31,12 +31,12 @@ sweep: $(STAMP)
 	$(VENV)/bin/cable-yaw sweep-report outputs/multirun/make_sweep
 
 lint: $(STAMP)
-	$(PY) -m ruff check cable_yaw tests benchmarks experiments
-	$(PY) -m ruff format --check cable_yaw tests benchmarks experiments
+	$(PY) -m ruff check cable_yaw hydra_plugins tests benchmarks experiments
+	$(PY) -m ruff format --check cable_yaw hydra_plugins tests benchmarks experiments
 
 format: $(STAMP)
-	$(PY) -m ruff format cable_yaw tests benchmarks experiments
-	$(PY) -m ruff check --fix cable_yaw tests benchmarks experiments
+	$(PY) -m ruff format cable_yaw hydra_plugins tests benchmarks experiments
+	$(PY) -m ruff check --fix cable_yaw hydra_plugins tests benchmarks experiments
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_plant.py

@@ -1,9 +1,12 @@
 """The command line: ``cable-yaw run [overrides]`` (a Hydra app; ``-m`` for multirun).
 
-Hydra lives here and nowhere else. Before Hydra starts, every job of the command (one, or each
-combination of a sweep) is composed and validated, so a bad input is refused with one line naming
-the field and what is allowed, exit status 2, and no output directory. Each job then turns the
-composed config into the plain :class:`~cable_yaw.config.RunConfig` and hands it to the runner.
+Hydra lives here and in our sweeper plugin (hydra_plugins/cable_yaw_sweeper) and nowhere else. Every
+job of the command (one, or each combination of a sweep) is composed and validated before anything
+runs, so a bad input is refused with one line naming the field and what is allowed, exit status 2,
+and no output directory: a single run here before Hydra starts, a sweep's jobs by the sweeper (which
+composes each job once, for validating and running it; :func:`validate_sweep_job`). Each job then
+turns the composed config into the plain :class:`~cable_yaw.config.RunConfig` and hands it to the
+runner.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ from __future__ import annotations
 import shutil
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import hydra
@@ -46,6 +50,7 @@ commands:
 """
 
 ConfigStore.instance().store(name="run_schema", node=RunConfig)
+SWEEPER = "hydra_plugins.cable_yaw_sweeper.sweeper.CableYawSweeper"  # conf/config.yaml's hydra/sweeper
 EXIT_INTERRUPTED = 130  # the shell's convention for a run stopped by Ctrl-C (its log is still written)
 _statuses: list[str] = []  # statuses of the jobs this process ran
 
@@ -89,10 +94,11 @@ def _with_searchpath(args: list[str]) -> list[str]:
     return [*args[:i], extra, *args[i:]]
 
 
-def _expand_sweep(overrides: list[str]) -> list[list[str]]:
-    """Every job's override list of a multirun, as Hydra's basic sweeper would run them: the
-    sweeper params of the composed config (a named experiment's ``hydra.sweeper.params``)
-    extended and overridden by the command line."""
+def _expand_sweep(overrides: list[str]) -> tuple[DictConfig, list[list[str]]]:
+    """The config composed with a multirun's fixed overrides (its hydra node included) and every
+    job's override list, as Hydra's basic sweeper would run them: the sweeper params of the
+    composed config (a named experiment's ``hydra.sweeper.params``) extended and overridden by the
+    command line."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
     from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
@@ -108,7 +114,7 @@ def _expand_sweep(overrides: list[str]) -> list[list[str]]:
     given = {o.get_key_element() for o in parsed}
     from_config = [f"{k}={v}" for k, v in params.items() if k not in given]
     batches = BasicSweeper.split_arguments(parser.parse_overrides(from_config) + parsed, None)
-    return [job for batch in batches for job in batch]
+    return base, [job for batch in batches for job in batch]
 
 
 def _check_writable(run_dir: str, field: str) -> None:
@@ -123,27 +129,54 @@ def _check_writable(run_dir: str, field: str) -> None:
         raise UsageError(f"{field} = {run_dir!r}: the output directory cannot be created in {p}") from None
 
 
+def _check_job(cfg: DictConfig, multirun: bool) -> None:
+    """Our checks of one composed job (hydra node included): its values (the runner's
+    ``prepare``) and its output directory."""
+    from cable_yaw.sim.runner import prepare
+
+    try:
+        run_dir = cfg.hydra.sweep.dir if multirun else cfg.hydra.run.dir
+        prepare(to_run_config(cfg))
+    except (HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
+        raise UsageError(_one_line(exc)) from None
+    _check_writable(str(run_dir), "hydra.sweep.dir" if multirun else "hydra.run.dir")
+
+
+def validate_sweep_job(compose_job: Callable[[], DictConfig]) -> DictConfig:
+    """Compose one job of a sweep and check it; the sweeper calls this for every job before it
+    creates the sweep directory. A bad job stops the command with one line on stderr and exit
+    status 2 (a SystemExit, which Hydra lets through and :func:`_cmd_run` returns)."""
+    try:
+        cfg = compose_job()
+        _check_job(cfg, multirun=True)
+    except (HydraException, OmegaConfBaseException, ValueError, UsageError) as exc:
+        print(f"cable-yaw: error: {_one_line(exc)}", file=sys.stderr)
+        raise SystemExit(2) from None
+    return cfg
+
+
 def validate(overrides: list[str], multirun: bool) -> int:
-    """Compose and validate every job before anything runs; returns the number of jobs."""
+    """Validate the command before Hydra starts; returns the number of jobs. A single run is
+    composed and checked here. A sweep's syntax, its fixed overrides (composed once) and its
+    expansion are checked here; its jobs are composed and checked by our sweeper
+    (:func:`validate_sweep_job`), or here if another sweeper was chosen."""
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
 
-    from cable_yaw.sim.runner import prepare
-
     overrides = _with_searchpath(overrides)
     try:
-        jobs = _expand_sweep(overrides) if multirun else [overrides]
+        base, jobs = _expand_sweep(overrides) if multirun else (None, [overrides])
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
         raise UsageError(_one_line(exc)) from None
+    if base is not None and base.hydra.sweeper.get("_target_") == SWEEPER:
+        return len(jobs)
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         for job in jobs:
             try:
                 cfg = hydra_compose(config_name="config", overrides=job, return_hydra_config=True)
-                run_dir = cfg.hydra.sweep.dir if multirun else cfg.hydra.run.dir
-                prepare(to_run_config(cfg))
-            except (HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
+            except (HydraException, OmegaConfBaseException, ValueError) as exc:
                 raise UsageError(_one_line(exc)) from None
-            _check_writable(str(run_dir), "hydra.sweep.dir" if multirun else "hydra.run.dir")
+            _check_job(cfg, multirun)
     return len(jobs)
 
 
@@ -159,7 +192,7 @@ def _hydra_run(cfg: DictConfig) -> str:
     try:
         run_cfg = to_run_config(cfg)
         pp = prepare(run_cfg)
-    except ParameterError as exc:  # validated before Hydra started; kept for direct Hydra use
+    except ParameterError as exc:  # validated before any job ran; kept for direct Hydra use
         _remove_hydra_dir(out_dir)
         print(f"cable-yaw: error: {exc}", file=sys.stderr)
         sys.exit(2)

@@ -9,6 +9,7 @@ defaults:
   - traj: slow
   - disturbance: paper
   - sim: default
+  - override hydra/sweeper: cable_yaw  # Hydra's basic sweeper, composing each job once (hydra_plugins/)
   - _self_
 
 eval:

@@ -84,6 +84,29 @@ def test_bad_sweep_fails_before_any_job(tmp_path):
     assert not sweep.exists()
 
 
+LATE_BAD = [
+    (["gains.ky=0.1,0.3,-1", "controller=gc,dygc"], "gains.ky"),  # jobs 4 and 5 of 6
+    (["gains.ky=0.1,0.3,-1", "controller=gc,dygc", "hydra.sweeper.max_batch_size=2"], "gains.ky"),  # batch 3
+    (["controller=gc,nope"], "controller"),  # no such config: a composition error in job 1
+    (["+experiment=gain_robustness_small", "gains.ky=0.1,2,-3"], "gains.ky"),  # the experiment's sweep
+]
+
+
+@pytest.mark.parametrize(("overrides", "field"), LATE_BAD)
+def test_a_bad_late_job_stops_the_sweep_before_any_job_runs(tmp_path, overrides, field):
+    sweep = tmp_path / "sweep"
+    p = cli("run", "-m", *overrides, "sim.t_end=0.05", f"hydra.sweep.dir={sweep}")
+    assert p.returncode == 2, (p.stdout, p.stderr)
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("cable-yaw: error:") and field in lines[0], p.stderr
+    assert not sweep.exists() and "Launching" not in p.stdout
+
+
+def test_unwritable_sweep_directory():
+    p = cli("run", "-m", "gains.ky=0.1,0.3", "sim.t_end=0.05", "hydra.sweep.dir=/proc/cable-yaw-sweep")
+    assert p.returncode == 2 and "hydra.sweep.dir" in p.stderr and len(p.stderr.strip().splitlines()) == 1
+
+
 def test_unknown_command():
     p = cli("fly")
     assert p.returncode == 2 and "unknown command" in p.stderr

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from omegaconf import OmegaConf
 
 from cable_yaw.analysis.sweeps import collect, sweep_report
 
@@ -72,6 +73,78 @@ def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
     status = {json.loads((j / "metrics.json").read_text())["status"] for j in job_dirs(sweep)}
     assert "error" in status and len(job_dirs(sweep)) == 3
     assert (job_dirs(sweep)[2] / "run.h5").exists()  # the job after the failure ran
+
+
+def test_a_sweep_composes_each_job_once(tmp_path, monkeypatch):
+    """Our sweeper composes each job once, validates it and runs that config (Hydra's basic sweeper
+    composed it twice more: in validate_batch_is_legal and in the launcher; 15 compositions here).
+    The constant 3: cli.validate's composition of the fixed overrides, Hydra's mode check and its
+    master config."""
+    from hydra._internal.config_loader_impl import ConfigLoaderImpl
+
+    from cable_yaw import cli as cli_module
+    from cable_yaw import load_run
+
+    composed = []
+    real = ConfigLoaderImpl.load_configuration
+
+    def counting(self, *args, **kwargs):
+        composed.append(kwargs.get("overrides", args[1] if len(args) > 1 else None))
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(ConfigLoaderImpl, "load_configuration", counting)
+    sweep = tmp_path / "once"
+    code = cli_module.main(
+        ["run", "-m", "controller=gc,dygc", "gains.ky=0.1,0.3", *SHORT, f"hydra.sweep.dir={sweep}"]
+    )
+    assert code == 0
+    assert len(composed) <= 4 + 3, composed
+    jobs = job_dirs(sweep)
+    expected = [[f"controller={c}", f"gains.ky={k}", *SHORT] for c in ("gc", "dygc") for k in ("0.1", "0.3")]
+    assert [
+        load_run(j / "run.h5").attrs["overrides"] for j in jobs
+    ] == expected  # each job got its own config
+    assert [OmegaConf.load(j / ".hydra" / "hydra.yaml").hydra.job.num for j in jobs] == [0, 1, 2, 3]
+
+
+class CountingLoader:
+    """Stands in for Hydra's config loader in a worker: counts the jobs it had to compose."""
+
+    composed = 0
+
+    def load_sweep_config(self, master_config, sweep_overrides):
+        CountingLoader.composed += 1
+        return OmegaConf.create({"composed": list(sweep_overrides)})
+
+
+def test_parallel_launchers_get_the_kept_configs_not_a_copy_per_job():
+    """joblib and submitit pickle the launcher, and its config loader, with every job they ship to a
+    worker: what is shipped is a directory name, not the kept configs; the worker reads its job's
+    config from there and composes only a job it was not given."""
+    import pickle
+
+    from hydra import compose, initialize_config_dir
+
+    from cable_yaw.cli import CONF_DIR
+    from hydra_plugins.cable_yaw_sweeper.sweeper import PrecomposedConfigLoader
+
+    jobs = [[f"gains.ky={k}"] for k in ("0.1", "0.2", "0.3")]
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        configs = [compose(config_name="config", overrides=job, return_hydra_config=True) for job in jobs]
+    CountingLoader.composed = 0
+    parent = PrecomposedConfigLoader(CountingLoader())
+    for job, cfg in zip(jobs, configs, strict=True):
+        parent.keep(job, cfg)
+    assert parent.load_sweep_config(None, jobs[0]) == configs[0]  # in-process (the basic launcher)
+    shipped = pickle.dumps(parent)
+    assert len(shipped) < 2000 < len(pickle.dumps(configs[1]))
+    worker = pickle.loads(shipped)
+    assert worker.load_sweep_config(None, jobs[2]) == configs[2]
+    assert worker.load_sweep_config(None, jobs[1]) == configs[1] and CountingLoader.composed == 0
+    assert parent.load_sweep_config(None, jobs[0]) == {"composed": jobs[0]}  # used up: composed
+    assert CountingLoader.composed == 1
+    parent.close()  # the sweep is over: the directory is gone, a late worker would compose
+    assert pickle.loads(shipped).load_sweep_config(None, jobs[1]) == {"composed": jobs[1]}
 
 
 def test_sweep_report_on_a_partial_sweep_with_broken_jobs(tmp_path):

@@ -1,0 +1,1 @@
+"""cable-yaw's Hydra sweeper (``hydra/sweeper=cable_yaw``, the default of conf/config.yaml)."""
