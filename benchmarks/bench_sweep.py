@@ -1,6 +1,8 @@
-"""Sweep throughput (``make bench``): 150 s slow-scenario runs per minute through `cable-yaw run -m`,
-with the basic launcher (one process) and the joblib launcher (2 workers). Each job writes its
-run.h5 and metrics.json. The time of an empty sweep (start-up, validation) is subtracted.
+"""Sweep throughput (``make bench``): slow-scenario runs (150 s evaluated after the 42 s preparatory
+phase: 192 s simulated) per minute through `cable-yaw run -m`, with the basic launcher (one
+process) and the joblib launcher (2 workers). Each job writes its run.h5 and metrics.json. The time
+of a one-job sweep (start-up, worker start, first loads) is subtracted; each figure is the best of
+REPEATS sweeps (this VM's speed drifts).
 """
 
 from __future__ import annotations
@@ -13,7 +15,8 @@ import time
 from rich.console import Console
 from rich.table import Table
 
-JOBS = 20
+JOBS = 30
+REPEATS = 2
 
 
 def sweep_seconds(n_jobs: int, launcher: list[str]) -> float:
@@ -30,7 +33,9 @@ def sweep_seconds(n_jobs: int, launcher: list[str]) -> float:
 
 def main() -> None:
     console = Console(width=130)
-    table = Table(title=f"cable-yaw sweep throughput ({JOBS} slow runs of 192 s simulated each)")
+    table = Table(
+        title=f"cable-yaw sweep throughput ({JOBS} slow runs of 192 s simulated each, best of {REPEATS})"
+    )
     for c in ("launcher", "wall time", "start-up (1 job)", "runs / minute", "target"):
         table.add_column(c)
     results = {}
@@ -39,8 +44,8 @@ def main() -> None:
         ("joblib, 2 workers", ["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"]),
     ):
         sweep_seconds(2, launcher)  # warm caches
-        one = sweep_seconds(1, launcher)
-        total = sweep_seconds(JOBS, launcher)
+        one = min(sweep_seconds(1, launcher) for _ in range(REPEATS))
+        total = min(sweep_seconds(JOBS, launcher) for _ in range(REPEATS))
         rate = (JOBS - 1) / max(total - one, 1e-9) * 60.0
         results[label] = rate
         table.add_row(label, f"{total:.1f} s", f"{one:.1f} s", f"{rate:.0f}",

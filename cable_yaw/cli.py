@@ -24,7 +24,7 @@ from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from cable_yaw.config import RunConfig
+from cable_yaw.config import RunConfig, from_dict
 from cable_yaw.params import ParameterError
 
 CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
@@ -75,13 +75,17 @@ def compose(overrides: list[str] | None = None) -> RunConfig:
 
 
 def to_run_config(cfg: DictConfig) -> RunConfig:
-    """The composed Hydra config (resolved, without the hydra node) as a RunConfig dataclass."""
-    cfg = cfg.copy()
-    with_hydra = "hydra" in cfg
-    if with_hydra:
-        OmegaConf.set_struct(cfg, False)
-        cfg.pop("hydra")
-    return OmegaConf.to_object(cfg)
+    """The composed Hydra config (resolved, without the hydra node) as a RunConfig dataclass.
+
+    Equal to ``OmegaConf.to_object`` of the config without its hydra node (a test holds them
+    together), at a tenth of the cost: the values were validated against the schema when the
+    config was composed, so plain containers are enough to build the dataclasses from."""
+    data = {
+        k: OmegaConf.to_container(v, resolve=True, throw_on_missing=True) if OmegaConf.is_config(v) else v
+        for k, v in cfg.items()
+        if k != "hydra"
+    }
+    return from_dict(RunConfig, data)
 
 
 def _with_searchpath(args: list[str]) -> list[str]:
@@ -200,7 +204,7 @@ def _hydra_run(cfg: DictConfig) -> str:
         print(f"{tag}: skipped, finished log with the same config in {out_dir}")
         return "skipped"
     try:
-        result = run(pp, out_dir, overrides=overrides, show=not multirun)
+        result = run(pp, out_dir, overrides=overrides, show=not multirun, fsync=not multirun)
     except Exception as exc:  # noqa: BLE001 - a failing job is recorded and never stops a sweep
         if not multirun:
             raise
@@ -216,15 +220,21 @@ def _hydra_run(cfg: DictConfig) -> str:
 
 
 def _finished_with_same_config(out_dir: Path, cfg: RunConfig) -> bool:
-    """True if out_dir holds a complete log (and metrics) of exactly this resolved config."""
+    """True if out_dir holds a complete log and readable metrics of exactly this resolved config
+    (sweep jobs are written without fsync: after a system crash this check is what catches a
+    damaged file, and the job runs again)."""
+    import json
+
     from cable_yaw.io.runlog import RunLogError, load_run, yaml_load
     from cable_yaw.sim.runner import config_yaml
 
     if not (out_dir / "run.h5").exists() or not (out_dir / "metrics.json").exists():
         return False
     try:
-        return load_run(out_dir / "run.h5").attrs["config"] == yaml_load(config_yaml(cfg))
-    except (RunLogError, OSError, KeyError):
+        log = load_run(out_dir / "run.h5")
+        metrics = json.loads((out_dir / "metrics.json").read_text(encoding="utf-8"))
+        return log.attrs["config"] == yaml_load(config_yaml(cfg)) and metrics["status"] == log.attrs["status"]
+    except (RunLogError, OSError, KeyError, TypeError, ValueError):
         return False
 
 

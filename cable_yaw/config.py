@@ -8,6 +8,10 @@ rather than the paper's literal text says so in its comment.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
+import typing
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -196,3 +200,24 @@ class RunConfig:
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+
+
+@functools.cache
+def _nested_schemas(cls: type) -> dict[str, type]:
+    """Field name -> schema dataclass, for the fields of ``cls`` that are schemas themselves."""
+    hints = typing.get_type_hints(cls)
+    return {f.name: hints[f.name] for f in dataclasses.fields(cls) if dataclasses.is_dataclass(hints[f.name])}
+
+
+def from_dict(cls: type, data: Mapping[str, Any]) -> Any:
+    """A schema dataclass built from a plain nested mapping of already validated values (what
+    ``OmegaConf.to_container(cfg, resolve=True)`` gives for a composed config): nested schemas
+    recursively, fields absent from ``data`` at their defaults, and keys the schema does not have
+    kept as attributes (as ``OmegaConf.to_object`` does)."""
+    nested = _nested_schemas(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    obj = cls(**{k: from_dict(nested[k], v) if k in nested else v for k, v in data.items() if k in names})
+    for k, v in data.items():
+        if k not in names:
+            setattr(obj, k, v)
+    return obj

@@ -3,12 +3,14 @@ line naming the field, exit status 2 and no output directory."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from omegaconf import OmegaConf
 
 from cable_yaw import load_run
 
@@ -132,3 +134,40 @@ def test_ctrl_c_writes_what_was_simulated(tmp_path):
     assert log.attrs["status"] == "interrupted"
     assert 0 < log.time[-1] < 5000 and abs(log.attrs["status_time"] - log.time[-1]) < 1.0
     assert json.loads((out / "metrics.json").read_text())["status"] == "interrupted"
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [[], ["controller=gc", "traj=fast", "gains.ky=0.7"], ["+experiment=gain_robustness_small"],
+     ["eval.window=[1,2]", "plant.attachment_points=[[0,-1,0],[0,0,0],[0,1,0]]", "+extra=3"]],
+)  # fmt: skip
+def test_run_config_conversion_equals_omegaconf(overrides):
+    """cli.to_run_config builds the dataclasses from plain containers; it must give exactly what
+    OmegaConf.to_object gives (values, types, nested schemas, extra keys)."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+
+    from cable_yaw.cli import CONF_DIR, _with_searchpath, to_run_config
+    from cable_yaw.sim.runner import config_yaml
+
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = hydra_compose(
+            config_name="config", overrides=_with_searchpath(overrides), return_hydra_config=True
+        )
+    plain = cfg.copy()
+    OmegaConf.set_struct(plain, False)
+    plain.pop("hydra")
+    want, got = OmegaConf.to_object(plain), to_run_config(cfg)
+    assert got == want and config_yaml(got) == config_yaml(want)
+    assert vars(got).get("extra") == vars(want).get("extra")
+
+    def leaves(x, path=""):
+        if dataclasses.is_dataclass(x):
+            x = {f.name: getattr(x, f.name) for f in dataclasses.fields(x)}
+        if isinstance(x, dict):
+            return [leaf for k, v in x.items() for leaf in leaves(v, f"{path}.{k}")]
+        if isinstance(x, list):
+            return [leaf for i, v in enumerate(x) for leaf in leaves(v, f"{path}[{i}]")]
+        return [(path, type(x))]
+
+    assert leaves(got) == leaves(want)

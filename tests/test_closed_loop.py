@@ -175,8 +175,8 @@ def test_log_rows_land_in_their_datasets():
     from cable_yaw.control.state import make_ctrl_state
     from cable_yaw.plant.actuators import rotor_wrench
     from cable_yaw.plant.state import StateView
-    from cable_yaw.sim.closed_loop import make_log_buffers
     from cable_yaw.sim.closed_loop import _log_sample as log_sample
+    from cable_yaw.sim.closed_loop import make_log_buffers
     from cable_yaw.sim.runner import assemble_datasets, initial_state
 
     pp = prepare(compose(["sim.t_end=0.1"]))
@@ -188,7 +188,7 @@ def test_log_rows_land_in_their_datasets():
     y = initial_state(pp) + 1e-3 * rng.normal(size=initial_state(pp).shape)
     dist = rng.normal(size=(n + 1, 6))
     LB = make_log_buffers(3, n)
-    log_sample(1, 0.25, y, CS, dist, LB)
+    log_sample(1, 0.25, y, pp.P, CS, dist, LB)
     d = assemble_datasets(LB, 2, pp)
     expected = {
         "payload/position_desired": CS.x0d, "payload/velocity_desired": CS.v0d,
@@ -197,7 +197,8 @@ def test_log_rows_land_in_their_datasets():
         "estimates/payload_moment": CS.est_R0, "cables/direction_desired": CS.qd,
         "quadrotors/force_command": CS.u, "quadrotors/heading_command": CS.b1d,
         "quadrotors/moment_command": CS.M_cmd, "estimates/quadrotor_force": CS.est_xi,
-        "quadrotors/attitude_desired": CS.Rd.reshape(n, 3, 3), "quadrotors/rotor_thrust_command": CS.rotor_cmd,
+        "quadrotors/attitude_desired": CS.Rd.reshape(n, 3, 3),
+        "quadrotors/rotor_thrust_command": CS.rotor_cmd,
         "disturbances/payload_force": dist[0, :3], "disturbances/quadrotor_moment": dist[1:, 3:],
         "payload/attitude": y[6:15].reshape(3, 3),
     }  # fmt: skip
@@ -224,8 +225,12 @@ def test_batched_state_view_matches_row_by_row():
     batch = StateView(Y, pp.P.n)
     for k in range(5):
         row = StateView(Y[k], pp.P.n)
-        np.testing.assert_allclose(batch.quad_positions(pp.P)[k], row.quad_positions(pp.P), rtol=0, atol=1e-15)
-        np.testing.assert_allclose(batch.quad_velocities(pp.P)[k], row.quad_velocities(pp.P), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(
+            batch.quad_positions(pp.P)[k], row.quad_positions(pp.P), rtol=0, atol=1e-15
+        )
+        np.testing.assert_allclose(
+            batch.quad_velocities(pp.P)[k], row.quad_velocities(pp.P), rtol=0, atol=1e-15
+        )
         np.testing.assert_array_equal(batch.R[k], row.R)
     batch.l[2] = 9.0  # views write through
     assert Y[2, 18 + 6] == 9.0

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 from omegaconf import OmegaConf
 
+from cable_yaw import load_run
 from cable_yaw.analysis.sweeps import collect, sweep_report
 
 SHORT = ["traj.period=10", "sim.t_end=0.5"]  # lap 1 of the fast path, then 0.5 s: ~0.1 s per job
@@ -48,10 +49,18 @@ def test_rerun_skips_finished_jobs_and_named_experiment(tmp_path):
     assert len(jobs) == 4  # controller (from the experiment) x gains.ky (command line replaces it)
     stamp = {j: (j / "run.h5").stat().st_mtime_ns for j in jobs}
     (jobs[1] / "run.h5").unlink()  # as if the sweep had been interrupted during job 1
+    # what a system crash could leave of files written without fsync: truncated or empty
+    (jobs[2] / "metrics.json").write_text("")
+    data = (jobs[3] / "run.h5").read_bytes()
+    (jobs[3] / "run.h5").write_bytes(data[: len(data) // 2])
     p = cli(*args, f"hydra.sweep.dir={sweep}")
     assert p.returncode == 0, p.stderr[-2000:]
-    assert p.stdout.count("skipped") == 3 and (jobs[1] / "run.h5").exists()
-    assert all((j / "run.h5").stat().st_mtime_ns == stamp[j] for j in jobs if j != jobs[1])
+    assert p.stdout.count("skipped") == 1 and (jobs[1] / "run.h5").exists()
+    assert (jobs[0] / "run.h5").stat().st_mtime_ns == stamp[jobs[0]]
+    for j in jobs[1:]:
+        assert (
+            load_run(j / "run.h5").attrs["status"] == json.loads((j / "metrics.json").read_text())["status"]
+        )
 
 
 def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
@@ -105,6 +114,31 @@ def test_a_sweep_composes_each_job_once(tmp_path, monkeypatch):
         load_run(j / "run.h5").attrs["overrides"] for j in jobs
     ] == expected  # each job got its own config
     assert [OmegaConf.load(j / ".hydra" / "hydra.yaml").hydra.job.num for j in jobs] == [0, 1, 2, 3]
+
+
+@pytest.mark.parametrize(
+    "sweep_args",
+    [
+        ["controller=gc,dygc", "gains.ky=0.1,0.3,1", "gains.kb=2,3"],  # groups x two value keys
+        ["+experiment=gain_robustness_small", "gains.kb=2.5"],  # a named sweep (add of a group)
+        ["eval.window=[0,0.2],[0.1,0.3]", "traj.period=20,21", "sim.log_hz=50,100"],  # lists, interpolations
+        ["gains.ky=0.1,0.2", "+extra=1,2", "hydra.job.config.override_dirname.exclude_keys=[gains.ky]"],
+    ],
+)
+def test_derived_job_configs_equal_their_composition(tmp_path, monkeypatch, sweep_args):
+    """The sweeper derives the configs of a value sweep from one composed job per family; each
+    derived config must equal what Hydra composes for that job (every job checked here)."""
+    from cable_yaw import cli as cli_module
+    from hydra_plugins.cable_yaw_sweeper.sweeper import JobComposer
+
+    monkeypatch.setattr(JobComposer, "check_every_job", True)
+    monkeypatch.setattr(JobComposer, "mismatches", [])
+    derived = []
+    real = JobComposer._derive
+    monkeypatch.setattr(JobComposer, "_derive", lambda self, *a: derived.append(1) or real(self, *a))
+    code = cli_module.main(["run", "-m", *sweep_args, *SHORT, f"hydra.sweep.dir={tmp_path / 's'}"])
+    assert code == 0 and JobComposer.mismatches == []
+    assert len(derived) >= len(job_dirs(tmp_path / "s")) // 2  # the fast path was taken
 
 
 class CountingLoader:

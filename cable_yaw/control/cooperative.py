@@ -85,7 +85,8 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
     """One cooperative update at simulation time ``tau`` (s) from plant state ``y``.
 
     ``dy_last`` (18 + 24n,) is the plant's derivative at the start of the last step: its
-    xddot0 and Omegadot0 slots are the accelerations used with ``accel_source = oracle``. Returns |e_x0| (m) for the divergence check.
+    xddot0 and Omegadot0 slots are the accelerations used with ``accel_source = oracle``.
+    Returns |e_x0| (m) for the divergence check.
     """
     n = P.n
     first = CS.flags[0] == 0.0

@@ -383,10 +383,15 @@ def _check_datasets(datasets: Mapping[str, Any], n: int, status: str) -> dict[st
                 f"dataset '{spec.path}' has shape {arr.shape}, expected {spec.shape_text} = {expected}"
                 f" (N = {N}, n = {n})"
             )
-        if np.isinf(arr).any():
-            raise RunLogError(f"dataset '{spec.path}' contains infinite values")
-        if status != "diverged" and np.isnan(arr).any():
-            raise RunLogError(f"dataset '{spec.path}' contains NaN but status is {status!r} (not 'diverged')")
+        # a finite sum means finite entries; a non-finite one (an inf or NaN entry, or an overflow)
+        # sends the entries through the exact checks
+        if not np.isfinite(np.add.reduce(arr, axis=None)):
+            if np.isinf(arr).any():
+                raise RunLogError(f"dataset '{spec.path}' contains infinite values")
+            if status != "diverged" and np.isnan(arr).any():
+                raise RunLogError(
+                    f"dataset '{spec.path}' contains NaN but status is {status!r} (not 'diverged')"
+                )
         out[spec.path] = arr
     for name in ("time", "tau"):
         t = out[name]

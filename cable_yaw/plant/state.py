@@ -74,11 +74,11 @@ class StateView:
         self.Omega0 = y[..., W0 : W0 + 3]
         cab = y[..., CABLE0 : CABLE0 + CABLE_STRIDE * n].reshape(*lead, n, CABLE_STRIDE)
         self.q, self.omega, self.l, self.ldot = cab[..., 0:3], cab[..., 3:6], cab[..., 6], cab[..., 7]
-        b = quad_base(n, 0)
+        b = quad_base.py_func(n, 0)  # the plain function: no numba dispatch from Python
         quad = y[..., b : b + QUAD_STRIDE * n].reshape(*lead, n, QUAD_STRIDE)
         self.R = quad[..., 0:9].reshape(*lead, n, 3, 3)
         self.Omega = quad[..., 9:12]
-        b = rotor_base(n, 0)
+        b = rotor_base.py_func(n, 0)
         self.f = y[..., b : b + ROTOR_STRIDE * n].reshape(*lead, n, ROTOR_STRIDE)
 
     def _rotated(self, v: np.ndarray) -> np.ndarray:

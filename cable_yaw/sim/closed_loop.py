@@ -20,7 +20,10 @@ import numpy as np
 from cable_yaw._jit import jit
 from cable_yaw.control.attitude import attitude_update
 from cable_yaw.control.cooperative import cooperative_update
-from cable_yaw.plant.state import cable_base, quad_base, state_size
+from cable_yaw.geometry import add, cross, load3, load33, matvec, row3, scale, sub
+from cable_yaw.plant.actuators import rotor_wrench
+from cable_yaw.plant.state import R0 as R0_SLOT
+from cable_yaw.plant.state import V0, W0, X0, cable_base, quad_base, rotor_base
 from cable_yaw.scenario.disturbance import disturbance
 from cable_yaw.sim.integrator import step
 
@@ -42,77 +45,126 @@ class DivergenceLimits(NamedTuple):
     max_payload_error: float  # m
 
 
-# The controller outputs logged with each sample, in record order: payload level (one row per
-# sample) and per quadrotor (one row per quadrotor and sample). Names are CtrlState fields.
-PAYLOAD_RECORD = (("x0d", 3), ("v0d", 3), ("R0d", 9), ("Fd", 3), ("Md", 3), ("est_x0", 3), ("est_R0", 3))
-QUAD_RECORD = (("qd", 3), ("u", 3), ("b1d", 3), ("M_cmd", 3), ("est_xi", 3), ("Rd", 9), ("rotor_cmd", 4))
-
-
-@jit(inline="always")
-def _payload_record(CS):
-    """The CtrlState arrays of PAYLOAD_RECORD, in its order (a tuple of 1-D arrays)."""
-    return (CS.x0d, CS.v0d, CS.R0d, CS.Fd, CS.Md, CS.est_x0, CS.est_R0)
-
-
-@jit(inline="always")
-def _quad_record(CS):
-    """The CtrlState arrays of QUAD_RECORD, in its order (a tuple of (n, k) arrays)."""
-    return (CS.qd, CS.u, CS.b1d, CS.M_cmd, CS.est_xi, CS.Rd, CS.rotor_cmd)
-
-
 class LogBuffers(NamedTuple):
-    """Preallocated log arrays for N samples and n quadrotors: raw rows, copied contiguously in the
-    loop; the runner derives the schema's datasets from them after the run."""
+    """Preallocated log arrays, one per dataset of the log schema (N samples, n quadrotors), so
+    that a finished run's datasets are views of them. Frames: inertial unless marked body."""
 
     tau: np.ndarray  # (N,) s
-    y: np.ndarray  # (N, 18 + 24n) the plant state at tau (layout of plant/state.py)
-    tension: np.ndarray  # (N, n) tensions applied at tau, N
-    dist: np.ndarray  # (N, n + 1, 6) disturbances applied over the step from tau
-    payload: np.ndarray  # (N, 27) PAYLOAD_RECORD
-    quad: np.ndarray  # (N, n, 28) QUAD_RECORD
-
-
-def record_width(record) -> int:
-    return sum(w for _, w in record)
-
-
-def record_slices(record) -> dict[str, slice]:
-    """Field name -> slice of its columns in a record row."""
-    out, c = {}, 0
-    for name, w in record:
-        out[name] = slice(c, c + w)
-        c += w
-    return out
+    x0: np.ndarray  # (N, 3)
+    v0: np.ndarray
+    W0: np.ndarray  # body
+    R0: np.ndarray  # (N, 3, 3)
+    x0d: np.ndarray
+    v0d: np.ndarray
+    R0d: np.ndarray  # (N, 3, 3)
+    Fd: np.ndarray
+    Md: np.ndarray  # body
+    q: np.ndarray  # (N, n, 3)
+    w: np.ndarray
+    qd: np.ndarray
+    l: np.ndarray  # (N, n)
+    ld: np.ndarray
+    T: np.ndarray  # tensions applied at tau (filled in after the step's first stage)
+    xq: np.ndarray  # (N, n, 3)
+    vq: np.ndarray
+    Rq: np.ndarray  # (N, n, 3, 3)
+    Rd: np.ndarray
+    Wq: np.ndarray  # body
+    u: np.ndarray
+    b1d: np.ndarray
+    thrust: np.ndarray  # (N, n)
+    moment: np.ndarray  # (N, n, 3) body, produced by the actual rotor thrusts
+    M_cmd: np.ndarray  # body
+    rotor: np.ndarray  # (N, n, 4)
+    rotor_cmd: np.ndarray
+    dist_x0: np.ndarray  # (N, 3)
+    dist_R0: np.ndarray  # body
+    dist_xi: np.ndarray  # (N, n, 3)
+    dist_Ri: np.ndarray  # body
+    est_x0: np.ndarray  # (N, 3)
+    est_R0: np.ndarray  # body
+    est_xi: np.ndarray  # (N, n, 3)
 
 
 def make_log_buffers(N: int, n: int) -> LogBuffers:
+    shapes = {
+        "tau": (N,), "R0": (N, 3, 3), "R0d": (N, 3, 3), "l": (N, n), "ld": (N, n), "T": (N, n),
+        "thrust": (N, n), "Rq": (N, n, 3, 3), "Rd": (N, n, 3, 3), "rotor": (N, n, 4), "rotor_cmd": (N, n, 4),
+    }  # fmt: skip
+    per_quad = {
+        "q",
+        "w",
+        "qd",
+        "xq",
+        "vq",
+        "Wq",
+        "u",
+        "b1d",
+        "moment",
+        "M_cmd",
+        "dist_xi",
+        "dist_Ri",
+        "est_xi",
+    }
     return LogBuffers(
-        np.zeros(N), np.zeros((N, state_size(n))), np.zeros((N, n)), np.zeros((N, n + 1, 6)),
-        np.zeros((N, record_width(PAYLOAD_RECORD))), np.zeros((N, n, record_width(QUAD_RECORD))),
-    )  # fmt: skip
+        **{f: np.zeros(shapes.get(f, (N, n, 3) if f in per_quad else (N, 3))) for f in LogBuffers._fields}
+    )
 
 
 @jit
-def _log_sample(k, tau, y, CS, dist, LB):
-    """Sample k: tau, the state, the disturbances and the controller outputs in force (contiguous
-    copies only; the tensions are filled in after the step's first stage)."""
+def _log_sample(k, tau, y, P, CS, dist, LB):
+    """Sample k: tau, the state, the disturbances, the controller outputs in force, and the
+    quadrotor positions and velocities (8) and rotor wrench (23) that follow from the state."""
+    n = P.n
     LB.tau[k] = tau
-    for j in range(y.shape[0]):
-        LB.y[k, j] = y[j]
-    for i in range(dist.shape[0]):
-        for j in range(6):
-            LB.dist[k, i, j] = dist[i, j]
-    c = 0
-    for a in _payload_record(CS):
-        for j in range(a.shape[0]):
-            LB.payload[k, c + j] = a[j]
-        c += a.shape[0]
-    for i in range(LB.quad.shape[1]):
-        c = 0
-        for a in _quad_record(CS):
-            for j in range(a.shape[1]):
-                LB.quad[k, i, c + j] = a[i, j]
-            c += a.shape[1]
+    x0, v0, R0, W0v = load3(y, X0), load3(y, V0), load33(y, R0_SLOT), load3(y, W0)
+    for j in range(3):
+        LB.x0[k, j] = x0[j]
+        LB.v0[k, j] = v0[j]
+        LB.W0[k, j] = W0v[j]
+        LB.x0d[k, j] = CS.x0d[j]
+        LB.v0d[k, j] = CS.v0d[j]
+        LB.Fd[k, j] = CS.Fd[j]
+        LB.Md[k, j] = CS.Md[j]
+        LB.est_x0[k, j] = CS.est_x0[j]
+        LB.est_R0[k, j] = CS.est_R0[j]
+        LB.dist_x0[k, j] = dist[0, j]
+        LB.dist_R0[k, j] = dist[0, 3 + j]
+        for c in range(3):
+            LB.R0[k, j, c] = R0[3 * j + c]
+            LB.R0d[k, j, c] = CS.R0d[3 * j + c]
+    for i in range(n):
+        cb = cable_base(i)
+        b = quad_base(n, i)
+        r = rotor_base(n, i)
+        q, w, l, ld = load3(y, cb), load3(y, cb + 3), y[cb + 6], y[cb + 7]
+        rho = row3(P.rho, i)
+        xq = sub(add(x0, matvec(R0, rho)), scale(l, q))  # (8)
+        vq = sub(sub(add(v0, matvec(R0, cross(W0v, rho))), scale(ld, q)), scale(l, cross(w, q)))
+        f, M = rotor_wrench(y[r], y[r + 1], y[r + 2], y[r + 3], P.lever, P.c_tau)  # (23)
+        for j in range(3):
+            LB.q[k, i, j] = q[j]
+            LB.w[k, i, j] = w[j]
+            LB.qd[k, i, j] = CS.qd[i, j]
+            LB.xq[k, i, j] = xq[j]
+            LB.vq[k, i, j] = vq[j]
+            LB.Wq[k, i, j] = y[b + 9 + j]
+            LB.u[k, i, j] = CS.u[i, j]
+            LB.b1d[k, i, j] = CS.b1d[i, j]
+            LB.moment[k, i, j] = M[j]
+            LB.M_cmd[k, i, j] = CS.M_cmd[i, j]
+            LB.dist_xi[k, i, j] = dist[1 + i, j]
+            LB.dist_Ri[k, i, j] = dist[1 + i, 3 + j]
+            LB.est_xi[k, i, j] = CS.est_xi[i, j]
+            for c in range(3):
+                LB.Rq[k, i, j, c] = y[b + 3 * j + c]
+                LB.Rd[k, i, j, c] = CS.Rd[i, 3 * j + c]
+        for j in range(4):
+            LB.rotor[k, i, j] = y[r + j]
+            LB.rotor_cmd[k, i, j] = CS.rotor_cmd[i, j]
+        LB.l[k, i] = l
+        LB.ld[k, i] = ld
+        LB.thrust[k, i] = f
 
 
 @jit
@@ -151,11 +203,11 @@ def run_chunk(s_begin, s_end, y, S, P, C, TP, HP, DP, CS, ws, dist, log_every, L
             attitude_update(y, P, C, CS)
         logging = s % log_every == 0 and n_log < LB.tau.shape[0]
         if logging:
-            _log_sample(n_log, tau, y, CS, dist, LB)
+            _log_sample(n_log, tau, y, P, CS, dist, LB)
         step(y, S, P, CS.rotor_cmd, dist, ws)
         if logging:
             for i in range(P.n):
-                LB.tension[n_log, i] = ws.tension[i]
+                LB.T[n_log, i] = ws.tension[i]
             n_log += 1
         reason = _diverged(y, P, lim, CS.flags[2])
         if reason != 0:

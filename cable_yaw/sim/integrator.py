@@ -196,14 +196,16 @@ def run_held_inputs(y, S, P, fcmd_seq, dist_seq, hold, n_steps, log_every, ws, l
     for s in range(n_steps):
         kin = s // hold
         if s % log_every == 0 and n_log < log_y.shape[0]:
-            log_y[n_log, :] = y
+            for j in range(y.shape[0]):
+                log_y[n_log, j] = y[j]
         step(
             y, S, P, fcmd_seq[min(kin, fcmd_seq.shape[0] - 1)], dist_seq[min(kin, dist_seq.shape[0] - 1)], ws
         )
         for i in range(P.n):
             t_min = min(t_min, ws.tension[i])
         if s % log_every == 0 and n_log < log_y.shape[0]:
-            log_tension[n_log, :] = ws.tension
+            for i in range(P.n):
+                log_tension[n_log, i] = ws.tension[i]
             n_log += 1
         if not _state_finite(y):
             return s + 1, t_min, False

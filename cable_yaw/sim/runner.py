@@ -26,24 +26,20 @@ from cable_yaw.control.params import ControlParams, make_control_params
 from cable_yaw.control.state import make_ctrl_state
 from cable_yaw.io.runlog import compute_errors, write_json_atomic, write_run, yaml_dump
 from cable_yaw.params import PlantParams, StepParams, _fail, _positive, make_plant_params, make_step_params
-from cable_yaw.plant.actuators import mixer_matrix
-from cable_yaw.plant.state import StateView, hover_state
+from cable_yaw.plant.state import hover_state
 from cable_yaw.scenario.disturbance import make_disturbance_params
 from cable_yaw.scenario.heading import make_heading_params
 from cable_yaw.scenario.trajectory import make_traj_params
 from cable_yaw.sim.closed_loop import (
     DIVERGED,
-    PAYLOAD_RECORD,
-    QUAD_RECORD,
     REASONS,
     DivergenceLimits,
     make_log_buffers,
-    record_slices,
     run_chunk,
 )
 from cable_yaw.sim.integrator import make_workspace
 
-CHUNK_SECONDS = 1.0  # simulated seconds per compiled call (progress and Ctrl-C granularity)
+CHUNK_SECONDS = 4.0  # simulated seconds per compiled call (progress and Ctrl-C granularity, ~10 ms)
 
 
 @dataclass
@@ -134,7 +130,7 @@ def simulate(pp: Prepared, progress: Callable[[float, float], None] | None = Non
     CS = make_ctrl_state(P.n)
     ws = make_workspace(P.n)
     dist = np.zeros((P.n + 1, 6))
-    n_log_max = pp.n_steps // pp.log_every + 1
+    n_log_max = -(-pp.n_steps // pp.log_every)  # samples at the steps s % log_every == 0, s < n_steps
     LB = make_log_buffers(n_log_max, P.n)
     chunk = max(1, int(round(CHUNK_SECONDS / S.h)))
     s, n_log, status, reason = 0, 0, 0, 0
@@ -161,56 +157,32 @@ def simulate(pp: Prepared, progress: Callable[[float, float], None] | None = Non
     return RunResult(st, why, s * S.h - pp.TP.tau0, datasets, pp, wall)
 
 
+# log schema path -> LogBuffers field (the /errors/ datasets are computed from these)
+LOG_FIELDS = {
+    "payload/position": "x0", "payload/velocity": "v0", "payload/angular_velocity": "W0",
+    "payload/attitude": "R0", "payload/position_desired": "x0d", "payload/velocity_desired": "v0d",
+    "payload/attitude_desired": "R0d", "payload/force_desired": "Fd", "payload/moment_desired": "Md",
+    "cables/direction": "q", "cables/angular_velocity": "w", "cables/direction_desired": "qd",
+    "cables/length": "l", "cables/length_rate": "ld", "cables/tension": "T",
+    "quadrotors/position": "xq", "quadrotors/velocity": "vq", "quadrotors/attitude": "Rq",
+    "quadrotors/attitude_desired": "Rd", "quadrotors/angular_velocity": "Wq",
+    "quadrotors/force_command": "u", "quadrotors/heading_command": "b1d", "quadrotors/thrust": "thrust",
+    "quadrotors/moment": "moment", "quadrotors/moment_command": "M_cmd", "quadrotors/rotor_thrust": "rotor",
+    "quadrotors/rotor_thrust_command": "rotor_cmd", "disturbances/payload_force": "dist_x0",
+    "disturbances/payload_moment": "dist_R0", "disturbances/quadrotor_force": "dist_xi",
+    "disturbances/quadrotor_moment": "dist_Ri", "estimates/payload_force": "est_x0",
+    "estimates/payload_moment": "est_R0", "estimates/quadrotor_force": "est_xi",
+}  # fmt: skip
+
+
 def assemble_datasets(LB, N: int, pp: Prepared) -> dict[str, np.ndarray]:
-    """The log schema's datasets (without /errors/) from the first N samples of the buffers:
-    the states are split by :class:`StateView`, the quadrotor positions and velocities follow
-    from (8), and the thrust and moment from the mixer (23) of the actual rotor thrusts."""
-    P = pp.P
-    n = P.n
-    s = StateView(LB.y[:N], n)
-    pay = {k: LB.payload[:N, sl] for k, sl in record_slices(PAYLOAD_RECORD).items()}
-    quad = {k: LB.quad[:N, :, sl] for k, sl in record_slices(QUAD_RECORD).items()}
-    wrench = np.einsum("jk,...k->...j", mixer_matrix(P.lever, P.c_tau), s.f)  # (N, n, 4): f, M
-    d = LB.dist[:N]
-    c = np.ascontiguousarray
-    return {
-        "time": LB.tau[:N] - pp.TP.tau0,
-        "tau": LB.tau[:N].copy(),
-        "payload/position": c(s.x0),
-        "payload/velocity": c(s.v0),
-        "payload/angular_velocity": c(s.Omega0),
-        "payload/attitude": c(s.R0),
-        "payload/position_desired": c(pay["x0d"]),
-        "payload/velocity_desired": c(pay["v0d"]),
-        "payload/attitude_desired": pay["R0d"].reshape(N, 3, 3).copy(),
-        "payload/force_desired": c(pay["Fd"]),
-        "payload/moment_desired": c(pay["Md"]),
-        "cables/direction": c(s.q),
-        "cables/angular_velocity": c(s.omega),
-        "cables/direction_desired": c(quad["qd"]),
-        "cables/length": c(s.l),
-        "cables/length_rate": c(s.ldot),
-        "cables/tension": LB.tension[:N].copy(),
-        "quadrotors/position": s.quad_positions(P),
-        "quadrotors/velocity": s.quad_velocities(P),
-        "quadrotors/attitude": c(s.R),
-        "quadrotors/attitude_desired": quad["Rd"].reshape(N, n, 3, 3).copy(),
-        "quadrotors/angular_velocity": c(s.Omega),
-        "quadrotors/force_command": c(quad["u"]),
-        "quadrotors/heading_command": c(quad["b1d"]),
-        "quadrotors/thrust": c(wrench[..., 0]),
-        "quadrotors/moment": c(wrench[..., 1:]),
-        "quadrotors/moment_command": c(quad["M_cmd"]),
-        "quadrotors/rotor_thrust": c(s.f),
-        "quadrotors/rotor_thrust_command": c(quad["rotor_cmd"]),
-        "disturbances/payload_force": c(d[:, 0, :3]),
-        "disturbances/payload_moment": c(d[:, 0, 3:]),
-        "disturbances/quadrotor_force": c(d[:, 1:, :3]),
-        "disturbances/quadrotor_moment": c(d[:, 1:, 3:]),
-        "estimates/payload_force": c(pay["est_x0"]),
-        "estimates/payload_moment": c(pay["est_R0"]),
-        "estimates/quadrotor_force": c(quad["est_xi"]),
-    }
+    """The log schema's datasets (without /errors/): the first N samples of the buffers. Views
+    when the run filled them; copies of a shorter run's samples (a view would keep the whole
+    buffer alive)."""
+    take = (lambda a: a) if N == LB.tau.shape[0] else (lambda a: a[:N].copy())
+    out = {"time": LB.tau[:N] - pp.TP.tau0, "tau": take(LB.tau)}
+    out.update({path: take(getattr(LB, f)) for path, f in LOG_FIELDS.items()})
+    return out
 
 
 @functools.lru_cache(maxsize=1)
@@ -280,11 +252,14 @@ def run(
     overrides: list[str] | None = None,
     config_yaml: str | None = None,
     show: bool = True,
+    fsync: bool = True,
 ) -> RunResult:
     """Simulate and write ``run.h5`` and ``metrics.json`` (atomically) into ``out_dir``.
 
     With ``show`` a rich progress bar runs in simulated seconds and a table of the metrics is
-    printed at the end.
+    printed at the end. ``fsync=False`` skips flushing the files to disk before the rename (they
+    are still complete or absent; a sweep re-checks every log it reuses, so it does not pay for
+    durability against an operating-system crash on every job).
     """
     from cable_yaw.analysis.report import print_run_summary, progress_bar
 
@@ -296,8 +271,8 @@ def run(
     else:
         result = simulate(pp)
     finish(result, overrides, config_yaml)
-    result.path = write_run(out / "run.h5", result.datasets, result.attrs)
-    write_json_atomic(out / "metrics.json", result.metrics)
+    result.path = write_run(out / "run.h5", result.datasets, result.attrs, fsync=fsync)
+    write_json_atomic(out / "metrics.json", result.metrics, fsync=fsync)
     if show:
         print_run_summary(result.metrics, result.path)
     return result

@@ -4,7 +4,11 @@ Hydra composes every job of a sweep twice (the sweeper checks that it composes, 
 again to run it). This sweeper composes and validates every job (:func:`cable_yaw.cli.validate_sweep_job`)
 before it creates the sweep directory or runs anything, keeps the composed configs, and hands them to
 the launcher through a config loader that returns the kept config for a job's overrides instead of
-composing it again. Everything else (``params``, ``max_batch_size``, batches, ``multirun.yaml``) is
+composing it again. Jobs that differ from an already composed job only in plain values (``key=value``
+of a key that is not a config group; the usual gain or parameter sweep) are not composed at all: they
+are that job's config with Hydra's own override step applied to the new values
+(:class:`JobComposer`), which a full composition of the second job of every such family checks.
+Everything else (``params``, ``max_batch_size``, batches, ``multirun.yaml``) is
 :class:`~hydra._internal.core_plugins.basic_sweeper.BasicSweeper`'s. The module lives in the
 ``hydra_plugins`` namespace package because Hydra only instantiates plugins found there.
 """
@@ -21,13 +25,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from hydra._internal.config_loader_impl import ConfigLoaderImpl, get_overrides_dirname
 from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.config_loader import ConfigLoader
 from hydra.core.config_store import ConfigStore
 from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.core.override_parser.types import Override
 from hydra.core.utils import JobReturn
 from hydra.types import HydraContext, TaskFunction
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 
 @dataclass
@@ -132,6 +138,92 @@ def _file_name(sweep_overrides: tuple[str, ...]) -> str:
     return hashlib.sha256("\0".join(sweep_overrides).encode()).hexdigest() + ".pkl"
 
 
+class JobComposer:
+    """Each job's config, as ``loader.load_sweep_config(master, job)`` would compose it, at a
+    fraction of the cost for the jobs of a value sweep.
+
+    A job's *family* is its sequence of overrides with the values of its plain ones left out (a
+    plain override is ``key=value`` on a key that is not a config group, outside ``hydra``, with a
+    non-mapping value; anything else - group choices, ``+``/``++``/``~``, packages - is part of the
+    family). The first job of a family is composed by Hydra. The others are derived from it: its
+    config, with Hydra's own override step (``ConfigLoaderImpl._apply_overrides_to_config``) applied
+    to their plain values, and the ``hydra.overrides.task`` and ``hydra.job.override_dirname`` that
+    composing them would set. The second job of a family is derived *and* composed, and the two must
+    be equal; if they are not, every job of that family is composed (``fallbacks`` counts them).
+    """
+
+    check_every_job = False  # tests: compose and compare every derived job (mismatches in .mismatches)
+    mismatches: list[list[str]] = []
+
+    def __init__(self, loader: ConfigLoader, master: DictConfig) -> None:
+        self.loader, self.master = loader, master
+        self.parser = OverridesParser.create(config_loader=loader)
+        self._families: dict[tuple, list] = {}  # family -> [first job's pickled config, checked?]
+        self.composed = self.derived = self.fallbacks = 0
+
+    def __call__(self, job: list[str]) -> DictConfig:
+        parsed = self.parser.parse_overrides(job)
+        family = self._family(parsed)
+        entry = self._families.get(family)
+        if entry is None or entry[1] is None:  # a first job, or a family that failed its check
+            cfg = self._compose(job)
+            if entry is None:
+                self._families[family] = [pickle.dumps(cfg, protocol=pickle.HIGHEST_PROTOCOL), False]
+            return cfg
+        derived = self._derive(entry[0], parsed)
+        if not entry[1] or self.check_every_job:
+            composed = self._compose(job)
+            same = OmegaConf.to_container(derived, resolve=False) == OmegaConf.to_container(
+                composed, resolve=False
+            )
+            entry[1] = True if same else None
+            if not same:
+                JobComposer.mismatches.append(list(job))
+                log.debug(f"Derived config of {job} differs from its composition: composing its family")
+                self.fallbacks += 1
+            return composed
+        self.derived += 1
+        return derived
+
+    def _compose(self, job: list[str]) -> DictConfig:
+        self.composed += 1
+        return self.loader.load_sweep_config(self.master, job)
+
+    def _plain(self, o: Override, groups) -> bool:
+        if o.is_add() or o.is_force_add() or o.is_delete() or o.package is not None or o.is_hydra_override():
+            return False
+        if o.key_or_group in groups or o.key_or_group.split(".")[0] == "hydra":
+            return False
+        return not isinstance(o.value(), dict)
+
+    def _family(self, parsed: list[Override]) -> tuple:
+        groups = self._groups()
+        return tuple(("=", o.key_or_group) if self._plain(o, groups) else o.input_line for o in parsed)
+
+    def _groups(self) -> set[str]:
+        if not hasattr(self, "_group_names"):
+            self._group_names = {str(k) for k in self.master.hydra.runtime.choices.keys()}
+            self._group_names |= set(self.loader.list_groups(""))
+        return self._group_names
+
+    def _derive(self, first: bytes, parsed: list[Override]) -> DictConfig:
+        cfg = pickle.loads(first)
+        groups = self._groups()
+        ConfigLoaderImpl._apply_overrides_to_config([o for o in parsed if self._plain(o, groups)], cfg)
+        app = [o for o in parsed if not o.is_hydra_override()]
+        with open_dict(cfg.hydra):
+            cfg.hydra.overrides.task = [o.input_line for o in app]
+            dirname = cfg.hydra.job.config.override_dirname
+            cfg.hydra.job.override_dirname = get_overrides_dirname(
+                overrides=app,
+                kv_sep=dirname.kv_sep,
+                item_sep=dirname.item_sep,
+                exclude_keys=dirname.exclude_keys,
+            )
+        OmegaConf.copy_cache(from_config=self.master, to_config=cfg)
+        return cfg
+
+
 class CableYawSweeper(BasicSweeper):
     """BasicSweeper that composes and validates every job once, before anything is created or run."""
 
@@ -149,13 +241,17 @@ class CableYawSweeper(BasicSweeper):
         self.overrides = self.split_arguments(overrides, self.max_batch_size)
         # resolve the sweep dir (${now:...}) in the master config first: every job copies its resolver cache
         sweep_dir = Path(self.config.hydra.sweep.dir)
-        compose = self.precomposed.loader.load_sweep_config
+        compose = JobComposer(self.precomposed.loader, self.config)
         try:
             tic = time.perf_counter()
             jobs = [list(job) for batch in self.overrides for job in batch]
             for job in jobs:  # every job of every batch, before anything is created or run
-                self.precomposed.keep(job, validate_sweep_job(functools.partial(compose, self.config, job)))
-            log.debug(f"Composed and validated {len(jobs)} jobs in {time.perf_counter() - tic:.2f} s")
+                self.precomposed.keep(job, validate_sweep_job(functools.partial(compose, job)))
+            log.debug(
+                f"Validated {len(jobs)} jobs in {time.perf_counter() - tic:.2f} s"
+                f" ({compose.composed} composed, {compose.derived} derived,"
+                f" {compose.fallbacks} families composed in full)"
+            )
             sweep_dir.mkdir(parents=True, exist_ok=True)
             OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
             returns: list[list[JobReturn]] = []
