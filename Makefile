@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test tables figures sweep lint format bench clean
+.PHONY: install test tables figures sweep lint format bench clean clean-cache
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -42,6 +42,11 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_plant.py
 	$(PY) benchmarks/bench_closed_loop.py
 	$(PY) benchmarks/bench_sweep.py
+
+# numba keys each cached kernel to its own source file only: after editing a kernel that others
+# call (e.g. geometry.py), drop the caches so that its callers are compiled again
+clean-cache:
+	find cable_yaw -name __pycache__ -type d -prune -exec rm -rf {} +
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis

@@ -31,6 +31,19 @@ def sweep_seconds(n_jobs: int, launcher: list[str]) -> float:
         return time.perf_counter() - t
 
 
+def campaign_seconds(n_jobs: int) -> float:
+    """The same runs through the Python API in this process (no Hydra per job): run_campaign
+    writes each run's log and metrics like a sweep job. The configs are composed beforehand."""
+    from cable_yaw import compose
+    from cable_yaw.sim.campaign import Job, run_campaign
+
+    jobs = [Job(f"ky{k}", compose(["traj=slow", f"gains.ky={0.1 + 0.01 * k:.2f}"]), []) for k in range(n_jobs)]
+    with tempfile.TemporaryDirectory() as out:
+        t = time.perf_counter()
+        run_campaign(jobs, out)
+        return time.perf_counter() - t
+
+
 def main() -> None:
     console = Console(width=130)
     table = Table(
@@ -52,6 +65,9 @@ def main() -> None:
                       "≥ 100" if "basic" in label else "≥ 1.6 x basic")  # fmt: skip
     speedup = results["joblib, 2 workers"] / results["basic (one process)"]
     table.add_row("joblib / basic", "", "", f"{speedup:.2f} x", "≥ 1.6 x")
+    campaign_seconds(1)  # warm
+    total = min(campaign_seconds(JOBS) for _ in range(REPEATS))
+    table.add_row("Python API (run_campaign), no Hydra", f"{total:.1f} s", "", f"{JOBS / total * 60.0:.0f}", "")
     console.print(table)
 
 
