@@ -37,7 +37,9 @@ def campaign_seconds(n_jobs: int) -> float:
     from cable_yaw import compose
     from cable_yaw.sim.campaign import Job, run_campaign
 
-    jobs = [Job(f"ky{k}", compose(["traj=slow", f"gains.ky={0.1 + 0.01 * k:.2f}"]), []) for k in range(n_jobs)]
+    jobs = [
+        Job(f"ky{k}", compose(["traj=slow", f"gains.ky={0.1 + 0.01 * k:.2f}"]), []) for k in range(n_jobs)
+    ]
     with tempfile.TemporaryDirectory() as out:
         t = time.perf_counter()
         run_campaign(jobs, out)
@@ -67,7 +69,8 @@ def main() -> None:
     table.add_row("joblib / basic", "", "", f"{speedup:.2f} x", "≥ 1.6 x")
     campaign_seconds(1)  # warm
     total = min(campaign_seconds(JOBS) for _ in range(REPEATS))
-    table.add_row("Python API (run_campaign), no Hydra", f"{total:.1f} s", "", f"{JOBS / total * 60.0:.0f}", "")
+    rate = JOBS / total * 60.0
+    table.add_row("Python API (run_campaign), no Hydra", f"{total:.1f} s", "", f"{rate:.0f}", "")
     console.print(table)
 
 
