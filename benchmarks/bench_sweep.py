@@ -46,6 +46,36 @@ def campaign_seconds(n_jobs: int) -> float:
         return time.perf_counter() - t
 
 
+SCALING_SCRIPT = """
+from cable_yaw import compose
+from cable_yaw.sim.runner import prepare, simulate
+pp = prepare(compose(["traj=slow", "sim.t_end=20"]))
+simulate(pp)
+import time
+t = time.perf_counter()
+for _ in range(8):
+    simulate(pp)
+print(time.perf_counter() - t)
+"""
+
+
+def machine_scaling() -> float:
+    """What two processes get done on this machine relative to one: two simulation-only processes
+    at once against one alone (2 t_one / t_two). No 2-worker sweep can beat it; on this VM it has
+    ranged from ~1.3 to ~2 with the host's load."""
+
+    def timed(k: int) -> float:
+        procs = [
+            subprocess.Popen([sys.executable, "-c", SCALING_SCRIPT], stdout=subprocess.PIPE, text=True)
+            for _ in range(k)
+        ]
+        return max(float(p.communicate()[0]) for p in procs)
+
+    one = min(timed(1) for _ in range(REPEATS))
+    two = min(timed(2) for _ in range(REPEATS))
+    return 2.0 * one / two
+
+
 def main() -> None:
     console = Console(width=130)
     table = Table(
@@ -67,6 +97,7 @@ def main() -> None:
                       "≥ 100" if "basic" in label else "≥ 1.6 x basic")  # fmt: skip
     speedup = results["joblib, 2 workers"] / results["basic (one process)"]
     table.add_row("joblib / basic", "", "", f"{speedup:.2f} x", "≥ 1.6 x")
+    table.add_row("machine: 2 processes / 1 (the ceiling)", "", "", f"{machine_scaling():.2f} x", "")
     campaign_seconds(1)  # warm
     total = min(campaign_seconds(JOBS) for _ in range(REPEATS))
     rate = JOBS / total * 60.0
