@@ -167,12 +167,13 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
         # (35): parallel (tension) part
         u_par = add(add(mu, scale(m * P.l0 * dot(w, w), q)), scale(m * dot(q, a), q))
 
-        # §5.6: desired cable rate and its derivative
+        # §5.6: desired cable rate and its derivative (CS.qd, CS.b3d and CS.Rd still hold the
+        # previous sample here: the differentiators' memories; they are overwritten below)
         if C.cable_ff == CABLE_FF_FD:
             if first:
                 qd_dot = (0.0, 0.0, 0.0)
             else:
-                qd_dot = dirty_derivative3(row3(CS.qd_dot, i), sub(qd, row3(CS.qd_prev, i)), tf, dt)
+                qd_dot = dirty_derivative3(row3(CS.qd_dot, i), sub(qd, row3(CS.qd, i)), tf, dt)
             wd = cross(qd, qd_dot)
             wd_dot = (
                 (0.0, 0.0, 0.0)
@@ -190,7 +191,6 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
             qd_dot = (0.0, 0.0, 0.0)
             wd = (0.0, 0.0, 0.0)
             wd_dot = (0.0, 0.0, 0.0)
-        store_row3(CS.qd_prev, i, qd)
         store_row3(CS.qd, i, qd)
         store_row3(CS.qd_dot, i, qd_dot)
         store_row3(CS.wd, i, wd)
@@ -220,13 +220,13 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
 
         # §8.1: derivatives of b3d and R_d by filtered finite differences
         if C.att_ff == ATT_FF_FD and not first:
-            b3d_dot = dirty_derivative3(row3(CS.b3d_dot, i), sub(b3d, row3(CS.b3d_prev, i)), tf, dt)
+            b3d_dot = dirty_derivative3(row3(CS.b3d_dot, i), sub(b3d, row3(CS.b3d, i)), tf, dt)
             b3d_ddot = dirty_derivative3(row3(CS.b3d_ddot, i), sub(b3d_dot, row3(CS.b3d_dot, i)), tf, dt)
             if yaw_switch:  # reset the R_d differentiator at the heading step (§8.1)
                 Wd = (0.0, 0.0, 0.0)
                 Wd_dot = (0.0, 0.0, 0.0)
             else:
-                inc = log_so3(matTmul(row9(CS.Rd_prev, i), Rd))
+                inc = log_so3(matTmul(row9(CS.Rd, i), Rd))
                 Wd = dirty_derivative3(row3(CS.Wd, i), inc, tf, dt)
                 Wd_dot = dirty_derivative3(row3(CS.Wd_dot, i), sub(Wd, row3(CS.Wd, i)), tf, dt)
         else:
@@ -235,13 +235,11 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
             Wd = (0.0, 0.0, 0.0)
             Wd_dot = (0.0, 0.0, 0.0)
         store_row3(CS.b3d, i, b3d)
-        store_row3(CS.b3d_prev, i, b3d)
         store_row3(CS.b3d_dot, i, b3d_dot)
         store_row3(CS.b3d_ddot, i, b3d_ddot)
         store_row3(CS.Wd, i, Wd)
         store_row3(CS.Wd_dot, i, Wd_dot)
         store_row9(CS.Rd, i, Rd)
-        store_row9(CS.Rd_prev, i, Rd)
 
         # (45): quadrotor disturbance estimate, forward Euler
         s_trans = scale(1.0 / P.m0, add(ev, scale(C.cx0, ex)))

@@ -32,10 +32,6 @@ class CtrlState(NamedTuple):
     qd_dot: np.ndarray  # (n, 3)
     wd: np.ndarray  # (n, 3) omega_d
     wd_dot: np.ndarray  # (n, 3)
-    # filter memories (the previous cooperative sample)
-    b3d_prev: np.ndarray  # (n, 3)
-    Rd_prev: np.ndarray  # (n, 9)
-    qd_prev: np.ndarray  # (n, 3)
     # payload reference and virtual inputs of the last cooperative update (for the log)
     x0d: np.ndarray  # (3,)
     v0d: np.ndarray  # (3,)
@@ -53,6 +49,6 @@ def make_ctrl_state(n: int) -> CtrlState:
     """All zeros (§11.6: estimates, integrals and differentiator memories start at zero)."""
     shapes = {
         "est_x0": (3,), "est_R0": (3,), "x0d": (3,), "v0d": (3,), "R0d": (9,), "Fd": (3,), "Md": (3,),
-        "Rd": (n, 9), "Rd_prev": (n, 9), "rotor_cmd": (n, 4), "flags": (3,),
+        "Rd": (n, 9), "rotor_cmd": (n, 4), "flags": (3,),
     }  # fmt: skip
     return CtrlState(**{f: np.zeros(shapes.get(f, (n, 3))) for f in CtrlState._fields})

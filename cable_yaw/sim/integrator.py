@@ -145,9 +145,13 @@ def rk4_projected_step(y, h, P, fcmd, dist, ws):
     N = y.shape[0]
     k, ys = ws.k, ws.ys
     for s in range(4):
-        a = 0.0 if s == 0 else (0.5 if s < 3 else 1.0) * h
-        for j in range(N):
-            ys[j] = y[j] + a * k[s - 1, j] if s > 0 else y[j]
+        if s == 0:
+            for j in range(N):
+                ys[j] = y[j]
+        else:
+            a = (0.5 if s < 3 else 1.0) * h
+            for j in range(N):
+                ys[j] = y[j] + a * k[s - 1, j]
         rhs(ys, P, fcmd, dist, k[s], ws.tension if s == 0 else ws.scratch)
         group_rates(ys, n, k[s])
     w = h / 6.0

@@ -158,6 +158,7 @@ class JobComposer:
     def __init__(self, loader: ConfigLoader, master: DictConfig) -> None:
         self.loader, self.master = loader, master
         self.parser = OverridesParser.create(config_loader=loader)
+        self.groups = {str(k) for k in master.hydra.runtime.choices.keys()} | set(loader.list_groups(""))
         self._families: dict[tuple, list] = {}  # family -> [first job's pickled config, checked?]
         self.composed = self.derived = self.fallbacks = 0
 
@@ -189,27 +190,19 @@ class JobComposer:
         self.composed += 1
         return self.loader.load_sweep_config(self.master, job)
 
-    def _plain(self, o: Override, groups) -> bool:
+    def _plain(self, o: Override) -> bool:
         if o.is_add() or o.is_force_add() or o.is_delete() or o.package is not None or o.is_hydra_override():
             return False
-        if o.key_or_group in groups or o.key_or_group.split(".")[0] == "hydra":
+        if o.key_or_group in self.groups or o.key_or_group.split(".")[0] == "hydra":
             return False
         return not isinstance(o.value(), dict)
 
     def _family(self, parsed: list[Override]) -> tuple:
-        groups = self._groups()
-        return tuple(("=", o.key_or_group) if self._plain(o, groups) else o.input_line for o in parsed)
-
-    def _groups(self) -> set[str]:
-        if not hasattr(self, "_group_names"):
-            self._group_names = {str(k) for k in self.master.hydra.runtime.choices.keys()}
-            self._group_names |= set(self.loader.list_groups(""))
-        return self._group_names
+        return tuple(("=", o.key_or_group) if self._plain(o) else o.input_line for o in parsed)
 
     def _derive(self, first: bytes, parsed: list[Override]) -> DictConfig:
         cfg = pickle.loads(first)
-        groups = self._groups()
-        ConfigLoaderImpl._apply_overrides_to_config([o for o in parsed if self._plain(o, groups)], cfg)
+        ConfigLoaderImpl._apply_overrides_to_config([o for o in parsed if self._plain(o)], cfg)
         app = [o for o in parsed if not o.is_hydra_override()]
         with open_dict(cfg.hydra):
             cfg.hydra.overrides.task = [o.input_line for o in app]
