@@ -97,7 +97,7 @@ SCHEMA: tuple[DatasetSpec, ...] = (
     _d("payload/position_desired", N3, "m", "inertial", "x0d: desired payload position"),
     _d("payload/velocity_desired", N3, "m/s", "inertial", "v0d: desired payload velocity"),
     _d("payload/attitude_desired", N33, "1", "inertial", "R0d: desired payload attitude"),
-    _d("payload/force_desired", N3, "N", "inertial", "F_d: desired resultant force on the payload (28)"),
+    _d("payload/force_desired", N3, "N", "inertial", "F_d: desired resultant force on the payload (26)"),
     _d("payload/moment_desired", N3, "N m", "body", "M_d: desired resultant moment on the payload (28)"),
     # cables
     _d("cables/direction", Nn3, "1", "inertial", "q_i: unit vector from quadrotor i to its attachment point"),
