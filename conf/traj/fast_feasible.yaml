@@ -1,5 +1,5 @@
 # NOT THE PAPER'S: the fast path slowed to a period of 12 s, the fastest at which the Table 4 gains
-# held in a prototype (equations.md §16, fast-scenario.md). A labelled variant beside Table 6.
+# held in a prototype (equations.md §16). A labelled variant beside Table 6.
 name: fast_feasible
 period: 12.0
 prep: smooth
