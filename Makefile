@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test tables figures sweep lint format bench clean clean-cache
+.PHONY: install test slurm-test tables figures sweep lint format bench clean clean-cache
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -16,6 +16,12 @@ install: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+# a small sweep through hydra/launcher=slurm, checked and resumed, on the Slurm cluster that answers
+# `sinfo` or else on a private single-node one (as root: installs slurmctld/slurmd/munge if missing,
+# starts the daemons, stops them afterwards); see tests/slurm/slurm_test.sh
+slurm-test: $(STAMP)
+	VENV=$(VENV) tests/slurm/slurm_test.sh
 
 tables: $(STAMP)
 	$(VENV)/bin/cable-yaw tables
