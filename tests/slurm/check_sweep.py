@@ -45,7 +45,8 @@ def check_logs(sweep: Path, n: int) -> None:
         if log.time[-1] < sim["t_end"] - 1.0 / sim["log_hz"] - 1e-9:  # t: 0 at the yaw switch
             fail(f"job {d.name}: the log ends at t = {log.time[-1]} s, before sim.t_end")
         overrides = " ".join(log.attrs["overrides"])
-        print(f"    {d.name:>3}  {status:<10} {log.time[-1]:>6.2f} {metrics['wall_time_s']:>8.2f}  {overrides}")
+        wall = metrics["wall_time_s"]
+        print(f"    {d.name:>3}  {status:<10} {log.time[-1]:>6.2f} {wall:>8.2f}  {overrides}")
     print(f"    all {n} jobs completed; run.h5 and metrics.json readable (cable_yaw.load_run)")
 
 
@@ -83,7 +84,8 @@ def check_resumed(sweep: Path, n: int, before: dict) -> None:
         said = [ln for p in d.glob("*_log.out") for ln in p.read_text(encoding="utf-8").splitlines()]
         said = [ln for ln in said if ": skipped, finished log" in ln]
         if outcome != "success" or job_return.return_value != "skipped" or len(said) != 1:
-            fail(f"task {d.name}: {outcome}, returned {job_return.return_value!r}, {len(said)} 'skipped' lines")
+            got = job_return.return_value
+            fail(f"task {d.name}: {outcome}, returned {got!r}, {len(said)} 'skipped' lines")
         print(f"    task {d.name}: {said[0]}")
     if snapshot(sweep)["mtimes"] != before["mtimes"]:
         fail("a run.h5 of the first run was rewritten by the second")

@@ -22,6 +22,7 @@ PY=$VENV/bin/python
 CHECK=$ROOT/tests/slurm/check_sweep.py
 SWEEP_TIMEOUT_S=${SLURM_TEST_TIMEOUT_S:-300}
 PACKAGES=(slurmctld slurmd munge)
+SACCT='Bypassing sacct error|^Slurm accounting storage is disabled' # expected without accounting
 T0=$(date +%s)
 
 exec 3>&1 # log() writes here even where a caller's output goes to /dev/null
@@ -31,13 +32,45 @@ fail() {
     exit 1
 }
 
+gone() { ! kill -0 "$1" 2>/dev/null || [[ "$(ps -o stat= -p "$1" 2>/dev/null)" == Z* ]]; }
+
+stop_pid() { # TERM, up to 10 s to exit, then KILL
+    kill -TERM "$1" 2>/dev/null || return 0
+    for _ in $(seq 20); do
+        gone "$1" && break
+        sleep 0.5
+    done
+    gone "$1" || kill -KILL "$1" 2>/dev/null || true
+    wait "$1" 2>/dev/null || true # our own children: reap them
+}
+
+stop_stale() { # daemons of an earlier run that was killed (SIGKILL: no trap), identified by its folder
+    local dir pid
+    for dir in "${TMPDIR:-/tmp}"/cable-yaw-slurm.*; do
+        [ -f "$dir/owner.pid" ] && ! kill -0 "$(cat "$dir/owner.pid")" 2>/dev/null || continue
+        # its jobs first (their slurmstepd would outlive slurmd), while its slurmctld may still answer
+        SLURM_CONF=$dir/slurm.conf timeout 10 scancel --quiet --user="$(id -un)" 2>/dev/null && sleep 2
+        for pid in $(cat "$dir/sweep.pid" "$dir/daemons.pids" 2>/dev/null); do # TERM: timeout passes it on
+            if tr '\0' ' ' <"/proc/$pid/cmdline" 2>/dev/null | grep -qF "$dir/"; then
+                stop_pid "$pid"
+                echo "[slurm-test] stopped pid $pid left by a killed earlier run ($dir)"
+            fi
+        done
+        rm -rf "$dir" || true
+    done
+}
+stop_stale
+
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/cable-yaw-slurm.XXXXXX")
+echo $$ >"$WORK/owner.pid"
 chmod 755 "$WORK" # munged wants every directory above its socket readable by all
 OURS=0            # 1 when this script started the cluster
 PIDS=()           # daemons started here, in start order
 POLICY_RC=""      # a policy-rc.d written here (keeps apt from starting services)
 SWEEP=""          # the sweep folder
 SWEEP_RM=""       # a sweep folder outside $WORK, removed at the end
+CHILD=""          # the running sweep command (timeout's pid)
+RUNNING_OUT=""    # its output file
 
 diagnostics() {
     log "diagnostics:"
@@ -72,16 +105,9 @@ stop_ours() {
             sleep 1
         done
     fi
-    local i pid
+    local i
     for ((i = ${#PIDS[@]} - 1; i >= 0; i--)); do # slurmd, slurmctld, munged
-        pid=${PIDS[i]}
-        kill -TERM "$pid" 2>/dev/null || continue
-        for _ in $(seq 20); do
-            kill -0 "$pid" 2>/dev/null || break
-            sleep 0.5
-        done
-        kill -KILL "$pid" 2>/dev/null || true
-        wait "$pid" 2>/dev/null || true
+        stop_pid "${PIDS[i]}"
     done
     log "stopped the cluster started here (pids ${PIDS[*]})"
 }
@@ -89,10 +115,16 @@ stop_ours() {
 cleanup() {
     local rc=$?
     trap - EXIT INT TERM
+    if [ -n "$CHILD" ]; then # interrupted during a sweep: stop it (timeout passes TERM on), show it
+        kill -TERM "$CHILD" 2>/dev/null || true
+        wait "$CHILD" 2>/dev/null || true
+        log "the sweep command was stopped; its output:"
+        shown "$RUNNING_OUT"
+    fi
     [ "$rc" = 0 ] || { diagnostics; cancel_sweep_jobs; }
     [ -n "$POLICY_RC" ] && rm -f "$POLICY_RC"
     stop_ours
-    if [ "${KEEP:-0}" = 1 ]; then log "kept $WORK $SWEEP_RM"; else rm -rf "$WORK" "$SWEEP_RM"; fi
+    if [ "${KEEP:-0}" = 1 ]; then log "kept $WORK $SWEEP_RM"; else rm -rf "$WORK" "$SWEEP_RM" || true; fi
     if [ "$rc" = 0 ]; then log "PASS in $(($(date +%s) - T0)) s"; else log "FAILED (exit $rc)"; fi
     exit "$rc"
 }
@@ -172,6 +204,7 @@ start_cluster() {
         --seed-file="$WORK/run/munged.seed" >"$WORK/log/munged.out" 2>&1 &
     PIDS+=($!)
     OURS=1
+    echo "${PIDS[*]}" >"$WORK/daemons.pids"
     wait_for 15 munged bash -c "munge -n -S '$WORK/run/munge.sock' | unmunge -S '$WORK/run/munge.sock'"
     cat >"$WORK/slurm.conf" <<EOF
 # written by tests/slurm/slurm_test.sh: a private single-node cluster, removed afterwards
@@ -208,9 +241,11 @@ EOF
     export SLURM_CONF=$WORK/slurm.conf
     slurmctld -D -f "$SLURM_CONF" >"$WORK/log/slurmctld.out" 2>&1 &
     PIDS+=($!)
+    echo "${PIDS[*]}" >"$WORK/daemons.pids"
     wait_for 30 slurmctld bash -c "kill -0 ${PIDS[1]} && scontrol ping | grep -q UP"
     slurmd -D -f "$SLURM_CONF" >"$WORK/log/slurmd.out" 2>&1 &
     PIDS+=($!)
+    echo "${PIDS[*]}" >"$WORK/daemons.pids"
     wait_for 60 "node $NODE (idle)" node_idle
     log "cluster up: node $NODE ($hw), ports $ports, SLURM_CONF=$SLURM_CONF"
 }
@@ -232,14 +267,19 @@ fi
 ARGS=(run -m controller=gc,dygc gains.ky=0.3,0.6 sim.t_end=5 hydra/launcher=slurm
     "hydra.sweep.dir=$SWEEP")
 NJOBS=4
-SACCT='Bypassing sacct error|^Slurm accounting storage is disabled'
+
+shown() { grep -Ev "$SACCT" "$1" | sed 's/^/    /' || true; }
 
 sweep() { # sweep NAME: run the sweep command, show its output without the known sacct warnings
-    local out=$WORK/$1.out rc=0
+    local out=$WORK/$1.out rc=0 n
     log "$1: cable-yaw ${ARGS[*]}"
-    (cd "$ROOT" && timeout -k 10 "$SWEEP_TIMEOUT_S" "$CY" "${ARGS[@]}") >"$out" 2>&1 || rc=$?
-    grep -Ev "$SACCT" "$out" | sed 's/^/    /' || true
-    local n
+    # in the background: `wait` returns on INT/TERM, a foreground command would delay the trap
+    (cd "$ROOT" && exec timeout -k 10 "$SWEEP_TIMEOUT_S" "$CY" "${ARGS[@]}") >"$out" 2>&1 &
+    CHILD=$! RUNNING_OUT=$out
+    echo "$CHILD" >"$WORK/sweep.pid"
+    wait "$CHILD" || rc=$?
+    CHILD="" RUNNING_OUT=""
+    shown "$out"
     n=$(grep -Ec "$SACCT" "$out" || true)
     [ "$n" = 0 ] || log "($n lines of submitit's 'Bypassing sacct error' warning hidden: sacct needs" \
         "Slurm's accounting database, which this cluster has not; submitit then follows each job" \
