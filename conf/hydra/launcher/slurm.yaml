@@ -4,6 +4,9 @@
 # array_parallelism bounds how many run at once. Numba compiles on the first job of each node
 # unless NUMBA_CACHE_DIR points to a shared, writable folder (set it in your job environment).
 # Every field of the plugin can be overridden: see `cable-yaw run hydra/launcher=slurm --cfg hydra`.
+# Without Slurm accounting (no slurmdbd) submitit warns "Bypassing sacct error" while it waits: harmless
+# for jobs that finish, but it cannot see a job Slurm killed first (README, Slurm). `make slurm-test`
+# runs this file on a real (single-node) cluster.
 defaults:
   - submitit_slurm
 
