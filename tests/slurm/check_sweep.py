@@ -83,9 +83,10 @@ def check_resumed(sweep: Path, n: int, before: dict) -> None:
             outcome, job_return = pickle.load(f)  # submitit's (outcome, Hydra JobReturn)
         said = [ln for p in d.glob("*_log.out") for ln in p.read_text(encoding="utf-8").splitlines()]
         said = [ln for ln in said if ": skipped, finished log" in ln]
-        if outcome != "success" or job_return.return_value != "skipped" or len(said) != 1:
-            got = job_return.return_value
-            fail(f"task {d.name}: {outcome}, returned {got!r}, {len(said)} 'skipped' lines")
+        ok = outcome == "success" and job_return.status.name == "COMPLETED"
+        got = job_return._return_value  # the task's return value (or its exception)
+        if not ok or got != "skipped" or len(said) != 1:
+            fail(f"task {d.name}: {outcome}, {job_return.status.name}, {got!r}, {len(said)} 'skipped' lines")
         print(f"    task {d.name}: {said[0]}")
     if snapshot(sweep)["mtimes"] != before["mtimes"]:
         fail("a run.h5 of the first run was rewritten by the second")

@@ -288,13 +288,15 @@ sweep() { # sweep NAME: run the sweep command, show its output without the known
     [ "$rc" = 0 ] || fail "$1: cable-yaw exited $rc"
 }
 
+check() { timeout 120 "$PY" "$CHECK" "$@"; }
+
 sweep first
-"$PY" "$CHECK" logs "$SWEEP" "$NJOBS"
-report=$(cd "$ROOT" && "$CY" sweep-report "$SWEEP") || fail "sweep-report exited $?"
+check logs "$SWEEP" "$NJOBS"
+report=$(cd "$ROOT" && timeout 120 "$CY" sweep-report "$SWEEP") || fail "sweep-report exited $?"
 echo "$report" | sed 's/^/    /'
 echo "$report" | grep -q "^$NJOBS jobs ($NJOBS completed)" || fail "sweep-report: expected $NJOBS completed jobs"
-"$PY" "$CHECK" report "$SWEEP" "$NJOBS"
+check report "$SWEEP" "$NJOBS"
 
-"$PY" "$CHECK" snapshot "$SWEEP" >"$WORK/before.json"
+check snapshot "$SWEEP" >"$WORK/before.json"
 sweep resume
-"$PY" "$CHECK" resumed "$SWEEP" "$NJOBS" "$WORK/before.json"
+check resumed "$SWEEP" "$NJOBS" "$WORK/before.json"
