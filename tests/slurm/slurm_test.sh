@@ -75,8 +75,8 @@ RUNNING_OUT=""    # its output file
 diagnostics() {
     log "diagnostics:"
     if [ "$OURS" = 1 ]; then
-        for f in "$WORK"/log/*.log; do
-            [ -f "$f" ] && { echo "--- tail $f"; tail -n 25 "$f"; }
+        for f in "$WORK"/log/*; do # *.log, and the daemons' own output (*.out: errors before logging)
+            [ -s "$f" ] && { echo "--- tail $f"; tail -n 25 "$f"; }
         done
     fi
     echo "--- sinfo -N -l"
