@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: install test tables figures sweep lint format bench clean clean-cache
+.PHONY: install test tables figures sweep lint format bench clean clean-cache mutants
 
 $(STAMP): pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -51,3 +51,8 @@ clean-cache:
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .hypothesis
 	find . -name __pycache__ -type d -prune -exec rm -rf {} +
+
+# mutation check of the control-law pinning tests: each curated one-line mutant of control/ (and
+# the allocation) is applied in a temporary copy of the tree; exits non-zero if any survives
+mutants: $(STAMP)
+	$(PY) tests/mutants/run_mutants.py

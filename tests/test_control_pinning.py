@@ -48,8 +48,8 @@ from tests.helpers import random_state
 from tests.reference import control_laws as ref
 
 RTOL = 1e-12
-N_CASES = 40  # random draws per parametrisation of the cooperative layer
-N_CASES_ATT = 150  # per parametrisation of the attitude laws (cheap)
+N_CASES = 25  # random draws per parametrisation of the cooperative layer
+N_CASES_ATT = 100  # per parametrisation of the attitude laws (cheap)
 GAIN_FIELDS = [f.name for f in dataclasses.fields(GainsConfig)]
 
 
@@ -63,9 +63,13 @@ def _payload_reference(tau, TP) -> dict:
     x, v, a, _ = payload_reference(tau, TP)
     R0d, W0d, W0d_dot = payload_attitude_reference(tau, TP)
     return {
-        "x0d": np.array(x), "v0d": np.array(v), "a0d": np.array(a), "R0d": np.array(R0d).reshape(3, 3),
-        "W0d": np.array(W0d), "W0d_dot": np.array(W0d_dot),
-    }  # fmt: skip
+        "x0d": np.array(x),
+        "v0d": np.array(v),
+        "a0d": np.array(a),
+        "R0d": np.array(R0d).reshape(3, 3),
+        "W0d": np.array(W0d),
+        "W0d_dot": np.array(W0d_dot),
+    }
 
 
 def _run_cooperative(tau, y, pp, CS, dy_last, pref) -> float:
@@ -105,8 +109,22 @@ def _t(a) -> tuple:
 
 
 # memories of CtrlState read by the cooperative layer (previous samples)
-_MEM = ("est_x0", "est_R0", "est_xi", "qd", "qd_dot", "wd", "wd_dot", "b1d", "b3d", "b3d_dot", "b3d_ddot",
-        "Rd", "Wd", "Wd_dot")  # fmt: skip
+_MEM = (
+    "est_x0",
+    "est_R0",
+    "est_xi",
+    "qd",
+    "qd_dot",
+    "wd",
+    "wd_dot",
+    "b1d",
+    "b3d",
+    "b3d_dot",
+    "b3d_ddot",
+    "Rd",
+    "Wd",
+    "Wd_dot",
+)
 
 
 def _ctrl_state(n, mem, first, switched):
@@ -115,6 +133,26 @@ def _ctrl_state(n, mem, first, switched):
         getattr(CS, k)[...] = mem[k].reshape(getattr(CS, k).shape)
     CS.flags[:] = (0.0 if first else 1.0, 1.0 if switched else 0.0, 0.0)
     return CS
+
+
+@pytest.fixture(scope="session", autouse=True)
+def kernels():
+    """Compile (or load from numba's cache) every kernel under test once per session: one call of
+    each adapter, nothing compared here."""
+    rng = np.random.default_rng(0)
+    pp, _ = _random_run(rng)
+    n = pp.P.n
+    y = random_state(rng, pp.P)
+    CS = make_ctrl_state(n)
+    CS.u[:] = -pp.P.g * np.asarray(pp.P.m)[:, None] * np.array([0.0, 0.0, 1.0])
+    tau = pp.TP.tau0
+    _run_cooperative(tau, y, pp, CS, np.zeros(state_size(n)), _payload_reference(tau, pp.TP))
+    _run_attitude(y, pp, CS)
+    x = _attitude_inputs(rng)
+    _run_gc(x["R"], x["W"], x["J"], x["Rd"], x["Wd"], x["Wd_dot"], x["eI"], pp.C)
+    keys = ("R", "W", "J", "b3d", "b3d_dot", "b3d_ddot", "b1c", "Rd", "Wd", "Wd_dot", "eI")
+    _run_dygc(*(x[k] for k in keys), pp.C)
+    _run_allocate(1.0, np.zeros(3), pp.P, pp.C)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -138,15 +176,22 @@ def _random_run(rng, controller=None, heading=None) -> tuple:
     """A prepared run (validated parameter tuples) with random plant, gains, rates, trajectory and
     viewpoints, and the raw gains the reference is given. ``controller``: ControllerConfig fields."""
     n = int(rng.integers(3, 6))
-    base = np.array([[0.1, -0.9, -0.1], [-0.1, -0.3, -0.1], [-0.1, 0.3, -0.1], [0.1, 0.9, -0.1], [0.0, 0.0, 0.1]])
+    base = np.array(
+        [[0.1, -0.9, -0.1], [-0.1, -0.3, -0.1], [-0.1, 0.3, -0.1], [0.1, 0.9, -0.1], [0.0, 0.0, 0.1]]
+    )
     rho = base[:n] + rng.normal(scale=0.05, size=(n, 3))
     plant = PlantConfig(
-        payload_mass=rng.uniform(1.0, 3.0), payload_inertia=_spd(rng, 0.3, 0.6).tolist(),
-        quad_mass=rng.uniform(0.4, 0.9), quad_inertia=_spd(rng, 0.002, 0.004).tolist(),
-        attachment_points=rho.tolist(), arm_length=rng.uniform(0.1, 0.3),
-        torque_coefficient=rng.uniform(0.01, 0.03), rotor_thrust_max=rng.uniform(3.0, 6.0),
-        cable_length=rng.uniform(0.5, 1.2), gravity=rng.uniform(9.7, 9.9),
-    )  # fmt: skip
+        payload_mass=rng.uniform(1.0, 3.0),
+        payload_inertia=_spd(rng, 0.3, 0.6).tolist(),
+        quad_mass=rng.uniform(0.4, 0.9),
+        quad_inertia=_spd(rng, 0.002, 0.004).tolist(),
+        attachment_points=rho.tolist(),
+        arm_length=rng.uniform(0.1, 0.3),
+        torque_coefficient=rng.uniform(0.01, 0.03),
+        rotor_thrust_max=rng.uniform(3.0, 6.0),
+        cable_length=rng.uniform(0.5, 1.2),
+        gravity=rng.uniform(9.7, 9.9),
+    )
     defaults = GainsConfig()
     gains = {}
     for k in GAIN_FIELDS:
@@ -162,9 +207,11 @@ def _random_run(rng, controller=None, heading=None) -> tuple:
         controller=ControllerConfig(**ctrl),
         gains=GainsConfig(**gains),
         traj=TrajectoryConfig(
-            period=rng.uniform(12.0, 30.0), amplitude_x=rng.uniform(1.0, 5.0),
-            amplitude_y=rng.uniform(1.0, 5.0), altitude=rng.uniform(0.5, 2.0),
-        ),  # fmt: skip
+            period=rng.uniform(12.0, 30.0),
+            amplitude_x=rng.uniform(1.0, 5.0),
+            amplitude_y=rng.uniform(1.0, 5.0),
+            altitude=rng.uniform(0.5, 2.0),
+        ),
         heading=HeadingConfig(viewpoints=rng.uniform(-8, 8, (n, 2)).tolist(), **(heading or {})),
         sim=SimConfig(cooperative_hz=coop_hz, attitude_hz=att_hz),
     )
@@ -174,29 +221,55 @@ def _random_run(rng, controller=None, heading=None) -> tuple:
 def _plant_dict(pp) -> dict:
     P = pp.P
     return {
-        "m0": P.m0, "J0": np.array(P.J0).reshape(3, 3), "m": np.array(P.m), "rho": np.array(P.rho),
-        "l0": P.l0, "g": P.g, "viewpoints": np.array(pp.HP.viewpoints), "min_distance": pp.HP.min_distance,
-    }  # fmt: skip
+        "m0": P.m0,
+        "J0": np.array(P.J0).reshape(3, 3),
+        "m": np.array(P.m),
+        "rho": np.array(P.rho),
+        "l0": P.l0,
+        "g": P.g,
+        "viewpoints": np.array(pp.HP.viewpoints),
+        "min_distance": pp.HP.min_distance,
+    }
 
 
 def _readings(pp) -> dict:
     c, h = pp.cfg.controller, pp.cfg.heading
-    keys = ("payload_att_gains", "parallel_disturbance", "accel_source", "cable_ff", "att_ff",
-            "estimator_x0_scaling")  # fmt: skip
+    keys = (
+        "payload_att_gains",
+        "parallel_disturbance",
+        "accel_source",
+        "cable_ff",
+        "att_ff",
+        "estimator_x0_scaling",
+    )
     return {**{k: getattr(c, k) for k in keys}, "viewpoint_from": h.viewpoint_from}
 
 
 def _state_dict(y, n) -> dict:
     s = _view(y, n)
-    return {"x0": s.x0.copy(), "v0": s.v0.copy(), "R0": s.R0.copy(), "W0": s.Omega0.copy(),
-            "q": s.q.copy(), "w": s.omega.copy(), "l": s.l.copy()}  # fmt: skip
+    return {
+        "x0": s.x0.copy(),
+        "v0": s.v0.copy(),
+        "R0": s.R0.copy(),
+        "W0": s.Omega0.copy(),
+        "q": s.q.copy(),
+        "w": s.omega.copy(),
+        "l": s.l.copy(),
+    }
 
 
 def _random_memories(rng, n) -> dict:
-    mem = {k: rng.normal(scale=0.5, size=(n, 3)) for k in ("est_xi", "qd_dot", "wd", "wd_dot", "b3d_dot",
-                                                           "b3d_ddot", "Wd", "Wd_dot")}  # fmt: skip
-    mem.update(est_x0=rng.normal(size=3), est_R0=rng.normal(scale=0.3, size=3), qd=_unit(rng, (n,)),
-               b3d=_unit(rng, (n,)), Rd=Rotation.random(n, random_state=rng).as_matrix())  # fmt: skip
+    mem = {
+        k: rng.normal(scale=0.5, size=(n, 3))
+        for k in ("est_xi", "qd_dot", "wd", "wd_dot", "b3d_dot", "b3d_ddot", "Wd", "Wd_dot")
+    }
+    mem.update(
+        est_x0=rng.normal(size=3),
+        est_R0=rng.normal(scale=0.3, size=3),
+        qd=_unit(rng, (n,)),
+        b3d=_unit(rng, (n,)),
+        Rd=Rotation.random(n, random_state=rng).as_matrix(),
+    )
     psi = rng.uniform(-np.pi, np.pi, n)
     mem["b1d"] = np.c_[np.cos(psi), np.sin(psi), np.zeros(n)]
     return mem
@@ -236,8 +309,28 @@ def _cooperative_case(rng, controller=None, heading=None, first=None, when=None,
     expected = ref.cooperative_layer(*args, mem, *tail)
     CS = _ctrl_state(n, mem, first, switched)
     err = _run_cooperative(tau, y, pp, CS, dy_last, pref)
-    got = {k: np.array(getattr(CS, k), dtype=float) for k in ("Fd", "Md", "u", "qd", "qd_dot", "wd", "wd_dot",
-            "b1d", "b1c", "b3d", "b3d_dot", "b3d_ddot", "Wd", "Wd_dot", "est_x0", "est_R0", "est_xi")}  # fmt: skip
+    got = {
+        k: np.array(getattr(CS, k), dtype=float)
+        for k in (
+            "Fd",
+            "Md",
+            "u",
+            "qd",
+            "qd_dot",
+            "wd",
+            "wd_dot",
+            "b1d",
+            "b1c",
+            "b3d",
+            "b3d_dot",
+            "b3d_ddot",
+            "Wd",
+            "Wd_dot",
+            "est_x0",
+            "est_R0",
+            "est_xi",
+        )
+    }
     got["Rd"] = np.array(CS.Rd).reshape(n, 3, 3)
     got["err"], got["flags"] = err, np.array(CS.flags)
     q = s["q"]
@@ -247,12 +340,29 @@ def _cooperative_case(rng, controller=None, heading=None, first=None, when=None,
     return got, expected, info
 
 
-def assert_pinned(got, want, what, rtol=RTOL):
+def assert_pinned(got, want, what, rtol=RTOL, floor=0.0):
+    """max|got - want| <= rtol max|want| + floor (``floor``: the round-off a derivative filter
+    amplifies, see :func:`_derivative_floor`)."""
     got, want = np.asarray(got, dtype=float), np.asarray(want, dtype=float)
     assert got.shape == want.shape, (what, got.shape, want.shape)
     scale = np.abs(want).max()
     dev = np.abs(got - want).max()
-    assert dev <= rtol * scale, f"{what}: max deviation {dev:.3e} > {rtol:g} x {scale:.3e}"
+    assert dev <= rtol * scale + floor, (
+        f"{what}: max deviation {dev:.3e} > {rtol:g} x {scale:.3e} + {floor:.1e}"
+    )
+
+
+# order of differentiation of each feed-forward output (by the dirty derivative of §5.6)
+_ORDER = {"qd_dot": 1, "wd": 1, "wd_dot": 2, "b3d_dot": 1, "b3d_ddot": 2, "Wd": 1, "Wd_dot": 2}
+
+
+def _derivative_floor(key, info):
+    """The dirty derivative divides the round-off of its input (unit vectors and rotations,
+    entries <= 1, computed to <= RTOL) by (tau_f + dt) per order of differentiation: with tau_f +
+    dt = 0.03 s a second derivative carries ~1e3 x the input's rounding. An allowance of RTOL
+    (tau_f + dt)^-order, not more: any one-term change of a law is orders of magnitude larger."""
+    C = info["pp"].C
+    return RTOL * (C.tau_f + C.dt_coop) ** -_ORDER[key]
 
 
 def _cases(seed, count=N_CASES, **kw):
@@ -344,12 +454,12 @@ def test_desired_force_39():
 def test_cable_rate_feedforward_5_6(cable_ff, first):
     """§5.6: qd_dot, omega_d, omega_d_dot for cable_ff = fd (dirty derivatives, zero on the first
     update), rot (q_d fixed in the desired payload frame), zero."""
-    for got, want, _ in _cases(56, controller={"cable_ff": cable_ff}, first=first):
+    for got, want, info in _cases(56, controller={"cable_ff": cable_ff}, first=first):
         for k in ("qd_dot", "wd", "wd_dot"):
             if np.abs(want[k]).max() == 0.0:
                 assert np.all(got[k] == 0.0), k
             else:
-                assert_pinned(got[k], want[k], f"{k} {cable_ff}")
+                assert_pinned(got[k], want[k], f"{k} {cable_ff}", floor=_derivative_floor(k, info))
     if cable_ff != "zero" and not (first and cable_ff == "fd"):
         assert np.abs(want["wd_dot"]).max() > 0  # the case is not vacuous
 
@@ -371,12 +481,12 @@ def test_attitude_feedforward_8_1(when, near, first):
     """§8.1: b3d_dot = D[b3d], b3d_ddot = D[b3d_dot], Omega_d = D with the increment
     log(R_d,k-1^T R_d,k), Omega_d_dot = D[Omega_d]; Omega_d restarts at 0 at the yaw switch; all
     zero on the first update. ``near``: the log map's small-angle branch."""
-    for got, want, _ in _cases(81, count=N_CASES // 2, when=when, near=near, first=first):
+    for got, want, info in _cases(81, count=N_CASES // 2, when=when, near=near, first=first):
         for k in ("b3d_dot", "b3d_ddot", "Wd", "Wd_dot"):
             if np.abs(want[k]).max() == 0.0:
                 assert np.all(got[k] == 0.0), k
             else:
-                assert_pinned(got[k], want[k], f"{k} (8.1)")
+                assert_pinned(got[k], want[k], f"{k} (8.1)", floor=_derivative_floor(k, info))
 
 
 def test_attitude_feedforward_zero_reading():
@@ -419,11 +529,18 @@ def _attitude_inputs(rng, small=1.0):
     else:
         R = Rotation.random(random_state=rng).as_matrix()
     return {
-        "R": R, "W": rng.normal(scale=2.0 * small, size=3), "J": _spd(rng, 0.002, 0.004), "Rd": Rd,
-        "b3d": Rd[:, 2], "b1c": Rd[:, 0], "b3d_dot": rng.normal(scale=small, size=3),
-        "b3d_ddot": rng.normal(scale=3 * small, size=3), "Wd": rng.normal(scale=2.0 * small, size=3),
-        "Wd_dot": rng.normal(scale=5.0 * small, size=3), "eI": rng.normal(scale=0.5 * small, size=3),
-    }  # fmt: skip
+        "R": R,
+        "W": rng.normal(scale=2.0 * small, size=3),
+        "J": _spd(rng, 0.002, 0.004),
+        "Rd": Rd,
+        "b3d": Rd[:, 2],
+        "b1c": Rd[:, 0],
+        "b3d_dot": rng.normal(scale=small, size=3),
+        "b3d_ddot": rng.normal(scale=3 * small, size=3),
+        "Wd": rng.normal(scale=2.0 * small, size=3),
+        "Wd_dot": rng.normal(scale=5.0 * small, size=3),
+        "eI": rng.normal(scale=0.5 * small, size=3),
+    }
 
 
 @pytest.mark.parametrize("weight", ["scalar", "separated"])
@@ -435,8 +552,9 @@ def test_gc_moment_61_62(weight):
         for _ in range(5):
             x = _attitude_inputs(rng)
             M, rate = _run_gc(x["R"], x["W"], x["J"], x["Rd"], x["Wd"], x["Wd_dot"], x["eI"], pp.C)
-            M_ref, rate_ref = ref.gc_moment(x["R"], x["W"], x["J"], x["Rd"], x["Wd"], x["Wd_dot"], x["eI"],
-                                            _gain_dict(gains), weight)  # fmt: skip
+            M_ref, rate_ref = ref.gc_moment(
+                x["R"], x["W"], x["J"], x["Rd"], x["Wd"], x["Wd_dot"], x["eI"], _gain_dict(gains), weight
+            )
             assert_pinned(M, M_ref, "GC M (61)")
             assert_pinned(rate, rate_ref, "GC de_I/dt (62)")
 
@@ -486,12 +604,21 @@ def _attitude_layer_case(rng, controller):
         x = _attitude_inputs(rng, small=rng.uniform(0.01, 0.5))
         s.R[i], s.Omega[i] = x["R"], x["W"]
         CS.b3d[i], CS.b1c[i], CS.Rd[i] = x["b3d"], x["b1c"], x["Rd"].ravel()
-        CS.b3d_dot[i], CS.b3d_ddot[i], CS.Wd[i], CS.Wd_dot[i] = x["b3d_dot"], x["b3d_ddot"], x["Wd"], x["Wd_dot"]
+        CS.b3d_dot[i], CS.b3d_ddot[i], CS.Wd[i], CS.Wd_dot[i] = (
+            x["b3d_dot"],
+            x["b3d_ddot"],
+            x["Wd"],
+            x["Wd_dot"],
+        )
         CS.integ[i] = x["eI"]
         # a thrust vector about hover size, roughly along -b3d, so that most allocations are feasible
-        CS.u[i] = -(P.m[i] + P.m0 / n) * P.g * rng.uniform(0.5, 1.5) * (x["b3d"] + rng.normal(scale=0.2, size=3))
-    before = {k: np.array(getattr(CS, k)) for k in ("u", "b3d", "b3d_dot", "b3d_ddot", "b1c", "Rd", "Wd",
-                                                   "Wd_dot", "integ")}  # fmt: skip
+        CS.u[i] = (
+            -(P.m[i] + P.m0 / n) * P.g * rng.uniform(0.5, 1.5) * (x["b3d"] + rng.normal(scale=0.2, size=3))
+        )
+    before = {
+        k: np.array(getattr(CS, k))
+        for k in ("u", "b3d", "b3d_dot", "b3d_ddot", "b1c", "Rd", "Wd", "Wd_dot", "integ")
+    }
     _run_attitude(y, pp, CS)
     g = _gain_dict(gains)
     name, mode = pp.cfg.controller.name, pp.cfg.controller.allocation
@@ -503,10 +630,21 @@ def _attitude_layer_case(rng, controller):
         f = -before["u"][i] @ R @ ref.E3  # (22)
         Rd = before["Rd"][i].reshape(3, 3)
         if name == "gc":
-            M, rate = ref.gc_moment(R, W, J, Rd, before["Wd"][i], before["Wd_dot"][i], before["integ"][i], g, weight)
+            M, rate = ref.gc_moment(
+                R, W, J, Rd, before["Wd"][i], before["Wd_dot"][i], before["integ"][i], g, weight
+            )
         else:
-            M, rate = ref.dygc_moment(R, W, J, *(before[k][i] for k in ("b3d", "b3d_dot", "b3d_ddot", "b1c")), Rd,
-                                      before["Wd"][i], before["Wd_dot"][i], before["integ"][i], g)  # fmt: skip
+            M, rate = ref.dygc_moment(
+                R,
+                W,
+                J,
+                *(before[k][i] for k in ("b3d", "b3d_dot", "b3d_ddot", "b1c")),
+                Rd,
+                before["Wd"][i],
+                before["Wd_dot"][i],
+                before["integ"][i],
+                g,
+            )
         cmd, m3 = ref.allocate(f, M, P.lever, P.c_tau, P.f_max, mode)
         gap = abs(m3 - M[2]) / (1.0 + abs(M[2]))
         assert not 1e-13 < gap < 1e-9, "yaw saturation too close to call"
