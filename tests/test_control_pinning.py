@@ -39,6 +39,7 @@ from cable_yaw.control.cooperative import cooperative_update
 from cable_yaw.control.dygc import dygc_moment
 from cable_yaw.control.gc import gc_moment
 from cable_yaw.control.state import make_ctrl_state
+from cable_yaw.geometry import log_so3
 from cable_yaw.params import load_distribution_matrix
 from cable_yaw.plant.actuators import allocate
 from cable_yaw.plant.state import StateView, state_size
@@ -98,6 +99,11 @@ def _run_dygc(R, W, J, b3d, b3d_dot, b3d_ddot, b1c, Rd, Wd, Wd_dot, eI, C):
 def _run_allocate(f, M, P, C):
     cmd, m3 = allocate(float(f), _t(M), P.lever, P.c_tau, P.f_max, C.allocation)
     return np.array(cmd), m3
+
+
+def _run_log(R) -> np.ndarray:
+    """The kernels' log map (the §8.1 increment), (3, 3) -> (3,)."""
+    return np.array(log_so3(_t(R)))
 
 
 def _view(y, n) -> StateView:
@@ -279,7 +285,9 @@ def _cooperative_case(rng, controller=None, heading=None, first=None, when=None,
     """Run one random cooperative update through the kernel and the reference.
 
     ``when``: "before" / "after" the yaw switch tau0 / "switch" (the update that performs it);
-    ``near``: previous R_d close to the new one (log map in its small-angle branch) or far.
+    ``near``: previous R_d close to the new one (log map in its small-angle branch, increments of
+    1e-5..1e-3 rad) or far (0.05..2.5 rad); increments of 3e-3..1e-2 rad are left to
+    :func:`test_log_map_of_the_rate_differentiator` (the kernel's series is not exact there).
     Returns (kernel outputs, reference outputs, case info)."""
     pp, gains = _random_run(rng, controller, heading)
     P, TP, C = pp.P, pp.TP, pp.C
@@ -678,3 +686,20 @@ def test_distribution_matrix_of_the_plant_matches_the_reference():
         pp, _ = _random_run(rng)
         rho = np.asarray(pp.P.rho)
         np.testing.assert_array_equal(load_distribution_matrix(rho), ref.distribution_matrix(rho))
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="geometry.log_so3 truncates its small-angle series (phi < 1e-2) after the phi^2 term: "
+    "relative error 7 phi^4 / 360, 1.5e-10 at phi = 9.9e-3, not round-off (reported, not fixed here)",
+)
+def test_log_map_of_the_rate_differentiator():
+    """§8.1 takes Omega_d from the increment log(R_d,k-1^T R_d,k); typical increments |Omega_d| dt
+    are 1e-3..3e-2 rad. The kernels' log map against the exact one (reference.log_so3) on angles
+    across both branches; outside 1e-3..1e-2 it agrees to round-off (the cooperative-layer tests
+    above draw their increments there)."""
+    rng = np.random.default_rng(813)
+    for phi in np.geomspace(1e-5, 3.0, 60):
+        theta = phi * _unit(rng)
+        R = Rotation.from_rotvec(theta).as_matrix()
+        assert_pinned(_run_log(R), ref.log_so3(R), f"log at phi = {phi:.2e}")
