@@ -8,9 +8,12 @@ the size of that term, which on random states is many orders of magnitude above 
 Tolerance: |kernel - reference| <= RTOL * max|reference| per output, RTOL = 1e-12. The kernels are
 float64 with fastmath "contract" (fused multiply-add) and "arcp" (x / y as x * (1 / y)), so they
 agree with numpy to round-off, not bit for bit. The outputs are a few tens of operations deep on
-inputs of order one; the measured worst case over these draws is a few 1e-14 (3e-13 for the
-log-map increments near identity, where the entries of R_{k-1}^T R_k lose ~4 digits to
-cancellation), so 1e-12 leaves round-off room while any term larger than 1e-12 of the output fails.
+inputs of order one: over 300 draws the worst deviation is 5e-14 of the output (F_d, M_d, u_i,
+q_d, R_d, estimates: 1e-16..5e-14), so 1e-12 leaves 20x room for round-off while any term larger
+than 1e-12 of the output fails. The filtered-difference feed-forwards are the exception: a dirty
+derivative divides the rounding of its input by (tau_f + dt) per order (measured up to 1e-12 of
+Omega_d_dot with the floor removed), so those outputs get RTOL (tau_f + dt)^-order added
+(:func:`_derivative_floor`); still far below any one-term change.
 
 The kernels are called through ONE adapter each (the ``_run_*`` functions below), so that a change
 of a kernel's signature (the payload reference as an argument, state-slot names, enum options)
