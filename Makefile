@@ -43,8 +43,9 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_closed_loop.py
 	$(PY) benchmarks/bench_sweep.py
 
-# numba keys each cached kernel to its own source file only: after editing a kernel that others
-# call (e.g. geometry.py), drop the caches so that its callers are compiled again
+# drop numba's compiled-code caches (in-tree __pycache__; a NUMBA_CACHE_DIR is the user's own).
+# Never needed for correctness: every cached kernel is stamped with a hash of all kernel
+# sources (cable_yaw/_jit.py), so an edit to any of them recompiles its callers by itself.
 clean-cache:
 	find cable_yaw -name __pycache__ -type d -prune -exec rm -rf {} +
 

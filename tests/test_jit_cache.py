@@ -1,0 +1,102 @@
+"""The compiled-code cache: a cold and a warm process give the same bits, and an edit to any
+kernel source recompiles its callers (cable_yaw/_jit.py)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import cable_yaw
+from cable_yaw import _jit
+
+PACKAGE = Path(cable_yaw.__file__).resolve().parent
+
+# A short run in the configuration that exposed the defect (the full parallel disturbance term
+# and the times-m0 estimator scaling: the loop is sensitive enough to amplify one changed
+# rounding into a different trajectory); it diverges about 8 s in, after the disturbances start.
+DIGEST = """
+import hashlib, json, numpy as np, cable_yaw
+r = cable_yaw.simulate(cable_yaw.compose([
+    "controller.parallel_disturbance=full", "controller.estimator_x0_scaling=times_m0", "sim.t_end=1"]))
+out = {k: hashlib.sha256(np.ascontiguousarray(v).tobytes()).hexdigest() for k, v in r.datasets.items()}
+out["status"] = [r.status, r.status_time]
+print(json.dumps(out))
+"""
+
+
+def _run(code: str, env: dict[str, str], cwd: Path | None = None) -> str:
+    p = subprocess.run([sys.executable, "-c", code], env=env, cwd=cwd, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    return p.stdout.strip().splitlines()[-1]
+
+
+def _env(**extra: str) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
+    env.update(extra)
+    return env
+
+
+@pytest.mark.slow
+def test_cold_and_warm_processes_give_identical_bits(tmp_path):
+    """A process that compiles every kernel (empty private cache) and one that loads them all
+    from that cache write the same log, bit for bit. Before the kernels were self-contained the
+    cold process bound the closed loop to the standalone cooperative_update (compiled there
+    first) and the warm one to the loop's own copy, which fuses multiply-adds differently: the
+    payload moment differed from t = 5.04 s on."""
+    env = _env(NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    cold = json.loads(_run(DIGEST, env))
+    assert any((tmp_path / "numba").rglob("*.nbi")), "the cold process wrote no cache"
+    warm = json.loads(_run(DIGEST, env))
+    assert cold["status"][0] == "diverged"  # the run reached the sensitive part (t > 5 s)
+    assert cold == warm
+
+
+CALLER = """
+import json, cable_yaw
+from cable_yaw.plant.dynamics import attachment_acceleration
+assert cable_yaw.__file__.startswith({root!r}), cable_yaw.__file__
+a = attachment_acceleration((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+                            (0.0, 0.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
+print(json.dumps([list(a), attachment_acceleration.stats.cache_hits.most_common(1)[0][1]
+                  if attachment_acceleration.stats.cache_hits else 0]))
+"""
+
+
+def test_an_edit_to_a_helper_recompiles_its_callers(tmp_path):
+    """attachment_acceleration (plant/dynamics.py) inlines geometry.cross; numba alone stamps
+    its cache with dynamics.py only, so after an edit to cross it would load the old code.
+    Here the stamp holds the hash of every kernel source: the edit is seen at once, and the
+    recompiled code is cached again."""
+    root = tmp_path / "src"
+    shutil.copytree(PACKAGE, root / "cable_yaw", ignore=shutil.ignore_patterns("__pycache__"))
+    env = _env(PYTHONPATH=str(root), NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    code = CALLER.format(root=str(root))
+    # a = R0 (Wdot0 x rho) = e3 x e1 = e2 for zero acc0 and W0
+    assert json.loads(_run(code, env, cwd=tmp_path)) == [[0.0, 1.0, 0.0], 0]  # compiled
+    assert json.loads(_run(code, env, cwd=tmp_path)) == [[0.0, 1.0, 0.0], 1]  # loaded from the cache
+
+    geometry = root / "cable_yaw" / "geometry.py"
+    old = "return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])"
+    text = geometry.read_text()
+    assert text.count(old) == 1
+    geometry.write_text(text.replace(old, "return (a[1] * b[2] - a[2] * b[1], 2.0 * (a[2] * b[0] - a[0] * b[2]), 0.0)"))
+    assert json.loads(_run(code, env, cwd=tmp_path)) == [[0.0, 2.0, 0.0], 0]  # recompiled: new cross
+    assert json.loads(_run(code, env, cwd=tmp_path)) == [[0.0, 2.0, 0.0], 1]  # and cached again
+
+
+def test_kernel_sources_cover_every_compiled_module_and_what_it_imports():
+    """The hashed set holds every module that defines kernels and the modules whose constants
+    they read (control/params.py: the option ids; config.py: the choice lists), not the front
+    end (an edit to the CLI or the plots does not recompile anything)."""
+    files = {f.relative_to(PACKAGE).as_posix() for f in _jit.kernel_sources()}
+    defining = {f.relative_to(PACKAGE).as_posix() for f in PACKAGE.rglob("*.py") if "cable_yaw._jit import" in f.read_text()}
+    assert defining <= files
+    assert {"_jit.py", "geometry.py", "control/params.py", "plant/state.py", "config.py"} <= files
+    assert not files & {"cli.py", "analysis/plots.py", "io/runlog.py", "__init__.py"}
+    assert len(_jit.KERNEL_SOURCES_HASH) == 64
