@@ -19,11 +19,6 @@ PLANT_MODELS = ("elastic_exact", "paper_rigid_coupled")
 INTEGRATORS = ("rkmk4", "rk4_projected")
 
 
-def _paper_attachment_points() -> list[list[float]]:
-    # Payload body frame, m. Top face z = -0.1 (e3 down); x-pattern (+, -, -, +) (§12, §16 reading).
-    return [[0.10, -0.90, -0.10], [-0.10, -0.30, -0.10], [-0.10, 0.30, -0.10], [0.10, 0.90, -0.10]]
-
-
 @dataclass
 class PlantConfig:
     """Physical parameters of the plant (Table 3, SI units)."""
@@ -40,7 +35,11 @@ class PlantConfig:
     )  # J0, kg m^2: diag (3) or 3x3
     quad_mass: float = 0.60  # m_i, kg (same for every quadrotor)
     quad_inertia: Any = field(default_factory=lambda: [0.00250, 0.00251, 0.00432])  # J_i, diag (3) or 3x3
-    attachment_points: Any = field(default_factory=_paper_attachment_points)  # rho_i, (n, 3), payload body, m
+    # rho_i, (n, 3), payload body, m. None: the default layout for n_quadrotors (params.py,
+    # default_attachment_points): n = 4 the paper's points (§12; top face z = -0.1, x-pattern
+    # (+, -, -, +)), other n spread evenly along the rod with equal hover tensions.
+    attachment_points: Any = None
+    n_quadrotors: int | None = None  # n >= 3; None: the number of attachment_points, else 4
     arm_length: float = 0.15  # d, m (lever arm of the X mixer is d / sqrt(2))
     torque_coefficient: float = 0.015  # c_tau_f, m (reactive torque / thrust)
     rotor_time_constant: float = 0.033  # tau_m, s (60)

@@ -106,8 +106,55 @@ def load_distribution_matrix(rho: np.ndarray) -> np.ndarray:
     return P
 
 
-def _attachment_points(value: Any) -> np.ndarray:
+# The paper's attachment points (§12, §16 reading), payload body frame, m: the top face z = -0.1
+# (e3 down), along the rod's axis y at +-0.9 and +-0.3, x-pattern (+, -, -, +).
+PAPER_ATTACHMENT_POINTS = (
+    (0.10, -0.90, -0.10),
+    (-0.10, -0.30, -0.10),
+    (-0.10, 0.30, -0.10),
+    (0.10, 0.90, -0.10),
+)
+ROD_HALF_LENGTH = 0.9  # m, the outermost attachment points along y
+ROD_HALF_WIDTH = 0.1  # m, the largest |x| of an attachment point
+ROD_TOP = -0.1  # m, z of the top face
+
+
+def default_attachment_points(n: int) -> np.ndarray:
+    """The default layout of n >= 3 attachment points rho_i (n, 3), payload body frame, m.
+
+    Evenly spaced along the rod's axis, y_i = 0.9 (2 i / (n - 1) - 1), on its top face z = -0.1,
+    zig-zagging across it, x_i = 0.1 c_i / max|c| with c_i = cos(pi (2 i + 1) / n); rounded to
+    1e-12 m. Both sums, sum x_i and sum y_i, vanish (the c_i are the real parts of the n-th roots
+    of -1), so the attachment points' centroid lies below the payload's centre of mass and the
+    minimum-norm hover distribution (32) gives every cable the same tension m0 g / n. The x
+    offsets keep the points off one line (P P^T of (32) invertible: a rotation about the rod's
+    axis is controllable). n = 4 gives the paper's points (:data:`PAPER_ATTACHMENT_POINTS`) exactly.
+    """
+    i = np.arange(n)
+    c = np.cos(np.pi * (2 * i + 1) / n)
+    x = ROD_HALF_WIDTH * c / np.abs(c).max()
+    y = ROD_HALF_LENGTH * (2.0 * i / (n - 1) - 1.0)
+    rho = np.stack([x, y, np.full(n, ROD_TOP)], axis=1)
+    return np.round(rho, 12) + 0.0  # + 0.0: no -0.0
+
+
+def _n_quadrotors(value: Any) -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer) or value < 3:
+        _fail(
+            "plant.n_quadrotors",
+            value,
+            "must be an integer >= 3 (or unset: from plant.attachment_points, else 4)",
+        )
+    return int(value)
+
+
+def _attachment_points(value: Any, n_quadrotors: Any = None) -> np.ndarray:
     field = "plant.attachment_points"
+    n = _n_quadrotors(n_quadrotors)
+    if value is None:
+        return default_attachment_points(4 if n is None else n)
     try:
         rho = np.array(value, dtype=float)
     except (TypeError, ValueError):
@@ -116,6 +163,12 @@ def _attachment_points(value: Any) -> np.ndarray:
         _fail(field, value, "must be an (n, 3) list of points in the payload body frame (m), n >= 3")
     if not np.all(np.isfinite(rho)):
         _fail(field, value, "must be finite")
+    if n is not None and rho.shape[0] != n:
+        _fail(
+            "plant.n_quadrotors",
+            n,
+            f"must equal the number of plant.attachment_points ({rho.shape[0]}), or be unset",
+        )
     # PP^T of (32) is invertible iff the points are not collinear.
     sv = np.linalg.svd(load_distribution_matrix(rho), compute_uv=False)
     if sv[-1] < 1e-9 * sv[0]:
@@ -136,7 +189,7 @@ def _flat(a: np.ndarray) -> tuple:
 def make_plant_params(cfg: PlantConfig | None = None) -> PlantParams:
     """Validated :class:`PlantParams` from a :class:`PlantConfig` (defaults: the paper's Table 3)."""
     cfg = cfg or PlantConfig()
-    rho = _attachment_points(cfg.attachment_points)
+    rho = _attachment_points(cfg.attachment_points, cfg.n_quadrotors)
     n = rho.shape[0]
     J0 = _inertia("plant.payload_inertia", cfg.payload_inertia)
     Jq = _inertia("plant.quad_inertia", cfg.quad_inertia)

@@ -31,7 +31,9 @@ print(json.dumps(out))
 
 
 def _run(code: str, env: dict[str, str], cwd: Path | None = None) -> str:
-    p = subprocess.run([sys.executable, "-c", code], env=env, cwd=cwd, capture_output=True, text=True, timeout=600)
+    p = subprocess.run(
+        [sys.executable, "-c", code], env=env, cwd=cwd, capture_output=True, text=True, timeout=600
+    )
     assert p.returncode == 0, p.stderr[-2000:]
     return p.stdout.strip().splitlines()[-1]
 
@@ -85,7 +87,9 @@ def test_an_edit_to_a_helper_recompiles_its_callers(tmp_path):
     old = "return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])"
     text = geometry.read_text()
     assert text.count(old) == 1
-    geometry.write_text(text.replace(old, "return (a[1] * b[2] - a[2] * b[1], 2.0 * (a[2] * b[0] - a[0] * b[2]), 0.0)"))
+    geometry.write_text(
+        text.replace(old, "return (a[1] * b[2] - a[2] * b[1], 2.0 * (a[2] * b[0] - a[0] * b[2]), 0.0)")
+    )
     assert json.loads(_run(code, env, cwd=tmp_path)) == [[0.0, 2.0, 0.0], 0]  # recompiled: new cross
     assert json.loads(_run(code, env, cwd=tmp_path)) == [[0.0, 2.0, 0.0], 1]  # and cached again
 
@@ -95,7 +99,11 @@ def test_kernel_sources_cover_every_compiled_module_and_what_it_imports():
     they read (control/params.py: the option ids; config.py: the choice lists), not the front
     end (an edit to the CLI or the plots does not recompile anything)."""
     files = {f.relative_to(PACKAGE).as_posix() for f in _jit.kernel_sources()}
-    defining = {f.relative_to(PACKAGE).as_posix() for f in PACKAGE.rglob("*.py") if "cable_yaw._jit import" in f.read_text()}
+    defining = {
+        f.relative_to(PACKAGE).as_posix()
+        for f in PACKAGE.rglob("*.py")
+        if "cable_yaw._jit import" in f.read_text()
+    }
     assert defining <= files
     assert {"_jit.py", "geometry.py", "control/params.py", "plant/state.py", "config.py"} <= files
     assert not files & {"cli.py", "analysis/plots.py", "io/runlog.py", "__init__.py"}
