@@ -40,9 +40,16 @@ import re
 from functools import partial
 from pathlib import Path
 
+from llvmlite import binding as ll
 from numba import njit
 from numba.core import caching, codegen
 from numba.core.registry import cpu_target
+
+
+def _caching(name: str):
+    """numba's cache class ``name`` (public since numba 0.62, ``_name`` before)."""
+    return getattr(caching, name, None) or getattr(caching, "_" + name)
+
 
 _PACKAGE = Path(__file__).resolve().parent
 # module-level imports only: an import inside a Python function feeds no kernel's globals
@@ -114,21 +121,21 @@ class _KernelSourcesStamp:
         return (super().get_source_stamp(), KERNEL_SOURCES_HASH)
 
 
-class _UserDirLocator(_KernelSourcesStamp, caching.UserProvidedCacheLocator):
+class _UserDirLocator(_KernelSourcesStamp, _caching("UserProvidedCacheLocator")):
     pass
 
 
-class _InTreeLocator(_KernelSourcesStamp, caching.InTreeCacheLocator):
+class _InTreeLocator(_KernelSourcesStamp, _caching("InTreeCacheLocator")):
     pass
 
 
-class _UserWideLocator(_KernelSourcesStamp, caching.UserWideCacheLocator):
+class _UserWideLocator(_KernelSourcesStamp, _caching("UserWideCacheLocator")):
     pass
 
 
 _KernelSourcesLocator = (_UserDirLocator, _InTreeLocator, _UserWideLocator)
-if caching.CacheImpl._locator_classes[0] is not _UserDirLocator:  # once per process
-    caching.CacheImpl._locator_classes[:0] = _KernelSourcesLocator
+if _caching("CacheImpl")._locator_classes[0] is not _UserDirLocator:  # once per process
+    _caching("CacheImpl")._locator_classes[:0] = _KernelSourcesLocator
 
 
 class _SelfContainedLibrary(codegen.JITCodeLibrary):
@@ -139,11 +146,11 @@ class _SelfContainedLibrary(codegen.JITCodeLibrary):
             # what later callers link in: numba's own rule, taken before the copies are internalised
             shared = self._final_module.clone()
             for fn in shared.functions:
-                if not fn.is_declaration and fn.linkage == codegen.ll.Linkage.external:
+                if not fn.is_declaration and fn.linkage == ll.Linkage.external:
                     fn.linkage = "linkonce_odr"
             self._shared_module = shared
             for fn in self._final_module.functions:
-                if not fn.is_declaration and fn.linkage == codegen.ll.Linkage.linkonce_odr:
+                if not fn.is_declaration and fn.linkage == ll.Linkage.linkonce_odr:
                     fn.linkage = "internal"
         super()._finalize_final_module()
 
