@@ -9,14 +9,37 @@ rather than the paper's literal text says so in its comment.
 from __future__ import annotations
 
 import dataclasses
+import enum
 import functools
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-PLANT_MODELS = ("elastic_exact", "paper_rigid_coupled")
-INTEGRATORS = ("rkmk4", "rk4_projected")
+from cable_yaw import registry as R
+from cable_yaw.validate import ParameterError
+
+# Choice types: one StrEnum per registry (cable_yaw/registry.py), so that Hydra refuses an
+# unknown option at compose time. The tuples of names are kept for readers of the old API.
+PlantModel = R.PLANT_MODELS.enum
+IntegratorMethod = R.INTEGRATORS.enum
+ControllerName = R.CONTROLLERS.enum
+Allocation = R.ALLOCATIONS.enum
+YawAntiwindup = R.YAW_ANTIWINDUP.enum
+PayloadAttGains = R.PAYLOAD_ATT_GAINS.enum
+CableFF = R.CABLE_FF.enum
+AttFF = R.ATT_FF.enum
+AccelSource = R.ACCEL_SOURCES.enum
+ParallelDisturbance = R.PARALLEL_DISTURBANCE.enum
+GcIntegralWeight = R.GC_INTEGRAL_WEIGHT.enum
+EstimatorX0Scaling = R.ESTIMATOR_X0_SCALING.enum
+AttitudeIntegral = R.ATTITUDE_INTEGRAL.enum
+PrepMode = R.PREP_MODES.enum
+HeadingMode = R.HEADING_MODES.enum
+ViewpointFrom = R.VIEWPOINT_FROM.enum
+
+PLANT_MODELS = R.PLANT_MODELS.names
+INTEGRATORS = R.INTEGRATORS.names
 
 
 def _paper_attachment_points() -> list[list[float]]:
@@ -28,8 +51,8 @@ def _paper_attachment_points() -> list[list[float]]:
 class PlantConfig:
     """Physical parameters of the plant (Table 3, SI units)."""
 
-    model: str = (
-        "elastic_exact"  # "elastic_exact" (Model A, §4.2; reading) | "paper_rigid_coupled" (Model B, §4.1)
+    model: PlantModel = (
+        PlantModel.elastic_exact  # "elastic_exact" (Model A, §4.2; reading) | "paper_rigid_coupled" (§4.1)
     )
     cable_unilateral: bool = (
         False  # False: bilateral spring (paper-literal, §4.3); True: slack cables push nothing
@@ -55,8 +78,8 @@ class PlantConfig:
 class IntegratorConfig:
     """Fixed-step integration of the plant (§3 K2, §10)."""
 
-    method: str = (
-        "rkmk4"  # "rkmk4" (Munthe-Kaas RK4 on the groups) | "rk4_projected" (embedded RK4 + projection)
+    method: IntegratorMethod = (
+        IntegratorMethod.rkmk4  # "rkmk4" (Munthe-Kaas RK4 on the groups) | "rk4_projected" (+ projection)
     )
     step: float = 0.002  # h, s (500 Hz)
 
@@ -65,18 +88,18 @@ class IntegratorConfig:
 # Closed loop: controller, gains, scenario, run (equations.md §5-§13; options of §15/§16)
 # --------------------------------------------------------------------------------------------
 
-CONTROLLERS = ("dygc", "gc")
-ALLOCATIONS = ("clip", "yaw_last")
-YAW_ANTIWINDUP = ("none", "conditional")
-PAYLOAD_ATT_GAINS = ("inertia_scaled", "moment", "per_axis")
-CABLE_FF = ("fd", "rot", "zero")
-ATT_FF = ("fd", "zero")
-ACCEL_SOURCES = ("pred", "oracle")
-PARALLEL_DISTURBANCE = ("projected", "full")
-GC_INTEGRAL_WEIGHT = ("scalar", "separated")
-ESTIMATOR_X0_SCALING = ("over_m0", "times_m0")
-PREP_MODES = ("smooth", "literal")
-VIEWPOINT_FROM = ("actual", "desired")
+CONTROLLERS = R.CONTROLLERS.names
+ALLOCATIONS = R.ALLOCATIONS.names
+YAW_ANTIWINDUP = R.YAW_ANTIWINDUP.names
+PAYLOAD_ATT_GAINS = R.PAYLOAD_ATT_GAINS.names
+CABLE_FF = R.CABLE_FF.names
+ATT_FF = R.ATT_FF.names
+ACCEL_SOURCES = R.ACCEL_SOURCES.names
+PARALLEL_DISTURBANCE = R.PARALLEL_DISTURBANCE.names
+GC_INTEGRAL_WEIGHT = R.GC_INTEGRAL_WEIGHT.names
+ESTIMATOR_X0_SCALING = R.ESTIMATOR_X0_SCALING.names
+PREP_MODES = R.PREP_MODES.names
+VIEWPOINT_FROM = R.VIEWPOINT_FROM.names
 
 
 @dataclass
@@ -109,17 +132,20 @@ class GainsConfig:
 class ControllerConfig:
     """Attitude controller choice and every ambiguous reading of the controller (§15)."""
 
-    name: str = "dygc"  # "dygc" (S2 x S1, §8) | "gc" (SO(3) PID, §9)
-    allocation: str = "yaw_last"  # §16 reading (paper-literal: "clip"); Q13
-    yaw_antiwindup: str = "conditional"  # §16 reading (paper-literal: "none"); Q26
-    payload_att_gains: str = "inertia_scaled"  # Q1 reading (literal: "moment"); "per_axis": y gains / 10
-    cable_ff: str = "fd"  # omega_d, omega_d' source (§5.6): filtered finite differences | "rot" | "zero"
-    att_ff: str = "fd"  # b3d', b3d'', Omega_d, Omega_d' source (§8.1): filtered finite differences | "zero"
+    name: ControllerName = ControllerName.dygc  # "dygc" (§8) | "gc" (§9) | "tilt_prioritized"
+    allocation: Allocation = Allocation.yaw_last  # §16 reading (paper-literal: "clip"); Q13
+    yaw_antiwindup: YawAntiwindup = YawAntiwindup.conditional  # §16 reading (paper-literal: "none"); Q26
+    payload_att_gains: PayloadAttGains = PayloadAttGains.inertia_scaled  # Q1 reading (literal: "moment"); "per_axis": y gains / 10
+    cable_ff: CableFF = CableFF.fd  # omega_d, omega_d' source (§5.6): filtered finite differences | "rot" | "zero"
+    att_ff: AttFF = AttFF.fd  # b3d', b3d'', Omega_d, Omega_d' source (§8.1): filtered finite differences | "zero"
     tau_f: float = 0.1  # s, time constant of the filtered finite differences (Q3)
-    accel_source: str = "pred"  # a_i (36): closed-loop prediction (Q11) | "oracle" (plant accel)
-    parallel_disturbance: str = "projected"  # Q8: q q^T Delta_xi in (26), (28) | "full"
-    gc_integral_weight: str = "scalar"  # Q14: c = c_Ib (literal) | "separated": diag(c_Ib, c_Ib, c_Iy)
-    estimator_x0_scaling: str = "over_m0"  # Q9: h_x0 / m0 in (43) | "times_m0"
+    accel_source: AccelSource = AccelSource.pred  # a_i (36), Q11: "pred" | "oracle" | "pred_dist" | "measured_fd"
+    parallel_disturbance: ParallelDisturbance = ParallelDisturbance.projected  # Q8: q q^T Delta_xi in (26), (28) | "full"
+    gc_integral_weight: GcIntegralWeight = GcIntegralWeight.scalar  # Q14: c = c_Ib (literal) | "separated": diag(c_Ib, c_Ib, c_Iy)
+    estimator_x0_scaling: EstimatorX0Scaling = EstimatorX0Scaling.over_m0  # Q9: h_x0 / m0 in (43) | "times_m0"
+    attitude_integral: AttitudeIntegral = AttitudeIntegral.euler  # (49), (54), (62): "euler" | "trapezoid"
+    # the selected controller's own parameters (validated by its builder, registry.CONTROLLERS)
+    params: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -131,7 +157,7 @@ class TrajectoryConfig:
     amplitude_x: float = 3.0  # A, m
     amplitude_y: float = 4.0  # B, m
     altitude: float = 1.0  # h0, m (z = -h0, e3 down)
-    prep: str = "smooth"  # §11.3: "smooth" (C^3, reading) | "literal" (uniform acceleration, C^1)
+    prep: PrepMode = PrepMode.smooth  # §11.3: "smooth" (C^3, reading) | "literal" (uniform acceleration, C^1)
     ascent_time: float = 5.0  # s
     hover_time: float = 5.0  # s
     accel_time: float = 12.0  # T_a, s
@@ -145,7 +171,9 @@ class HeadingConfig:
 
     # V_i (x, y) in m, inertial; one per quadrotor (Q19 assumption: Figure 5 is not available)
     viewpoints: Any = field(default_factory=lambda: [[-6.0, 0.0], [0.0, 2.0], [0.0, -2.0], [6.0, 0.0]])
-    viewpoint_from: str = "actual"  # Q20: quadrotor position used: "actual" | "desired"
+    mode: HeadingMode = HeadingMode.viewpoint  # "viewpoint" (§11.4) | "fixed" (yaw held)
+    fixed_yaw_deg: Any = None  # heading.mode=fixed: yaw (deg, inertial); None: the payload's initial heading
+    viewpoint_from: ViewpointFrom = ViewpointFrom.actual  # Q20: quadrotor position used: "actual" | "desired"
     min_distance: float = 0.1  # m; closer than this the last b1d is held
 
 
@@ -209,15 +237,35 @@ def _nested_schemas(cls: type) -> dict[str, type]:
     return {f.name: hints[f.name] for f in dataclasses.fields(cls) if dataclasses.is_dataclass(hints[f.name])}
 
 
-def from_dict(cls: type, data: Mapping[str, Any]) -> Any:
+def from_dict(cls: type, data: Mapping[str, Any], path: str = "") -> Any:
     """A schema dataclass built from a plain nested mapping of already validated values (what
     ``OmegaConf.to_container(cfg, resolve=True)`` gives for a composed config): nested schemas
-    recursively, fields absent from ``data`` at their defaults, and keys the schema does not have
-    kept as attributes (as ``OmegaConf.to_object`` does)."""
+    recursively, fields absent from ``data`` at their defaults. Keys the top-level schema does not
+    have are kept as attributes (as ``OmegaConf.to_object`` does); a key a nested schema group
+    does not have (``+gains.kbb=10``) raises :class:`~cable_yaw.validate.ParameterError`: it
+    would be silently ignored and dropped from the log."""
     nested = _nested_schemas(cls)
-    names = {f.name for f in dataclasses.fields(cls)}
-    obj = cls(**{k: from_dict(nested[k], v) if k in nested else v for k, v in data.items() if k in names})
+    names = [f.name for f in dataclasses.fields(cls)]
+    if path:
+        for k in data:
+            if k not in names:
+                raise ParameterError(f"{path}.{k}: not a field of {path} (fields: {', '.join(names)})")
+    obj = cls(**{
+        k: from_dict(nested[k], v, f"{path}.{k}" if path else k) if k in nested else v
+        for k, v in data.items() if k in names
+    })  # fmt: skip
     for k, v in data.items():
         if k not in names:
             setattr(obj, k, v)
     return obj
+
+
+def plain(value: Any) -> Any:
+    """``value`` with every choice enum member replaced by its name, recursively (for YAML)."""
+    if isinstance(value, enum.Enum):
+        return value.value
+    if isinstance(value, dict):
+        return {k: plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [plain(v) for v in value]
+    return value

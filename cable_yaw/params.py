@@ -14,17 +14,17 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from cable_yaw.config import INTEGRATORS, PLANT_MODELS, IntegratorConfig, PlantConfig
+from cable_yaw.config import IntegratorConfig, PlantConfig
 from cable_yaw.geometry import hat_np
+from cable_yaw.registry import INTEGRATORS, PLANT_MODELS
+from cable_yaw.validate import ParameterError, choice, fail, positive
 
-MODEL_ELASTIC_EXACT = 0  # Model A, §4.2
-MODEL_PAPER_RIGID_COUPLED = 1  # Model B, §4.1
-METHOD_RKMK4 = 0
-METHOD_RK4_PROJECTED = 1
-
-
-class ParameterError(ValueError):
-    """An invalid parameter; the message is one line naming the field and the allowed range."""
+MODEL_ELASTIC_EXACT = PLANT_MODELS.id("elastic_exact")  # Model A, §4.2
+MODEL_PAPER_RIGID_COUPLED = PLANT_MODELS.id("paper_rigid_coupled")  # Model B, §4.1
+METHOD_RKMK4 = INTEGRATORS.id("rkmk4")
+METHOD_RK4_PROJECTED = INTEGRATORS.id("rk4_projected")
+# the validation helpers under their former private names (cable_yaw.validate is the API)
+_fail, _positive, _choice = fail, positive, choice
 
 
 class PlantParams(NamedTuple):
@@ -61,20 +61,6 @@ class StepParams(NamedTuple):
 
     h: float
     method: int  # METHOD_RKMK4 | METHOD_RK4_PROJECTED
-
-
-def _fail(field: str, value: Any, allowed: str) -> None:
-    raise ParameterError(f"{field} = {value!r}: {allowed}")
-
-
-def _positive(field: str, value: Any, unit: str, allow_zero: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        _fail(field, value, f"must be a number {'>= 0' if allow_zero else '> 0'} ({unit})")
-    if not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-        _fail(field, value, f"must be a finite number {'>= 0' if allow_zero else '> 0'} ({unit})")
-    return v
 
 
 def _inertia(field: str, value: Any) -> np.ndarray:
@@ -121,12 +107,6 @@ def _attachment_points(value: Any) -> np.ndarray:
     if sv[-1] < 1e-9 * sv[0]:
         _fail(field, value, "must not be collinear (the load distribution P P^T of (32) is singular)")
     return rho
-
-
-def _choice(field: str, value: Any, allowed: tuple[str, ...]) -> int:
-    if value not in allowed:
-        _fail(field, value, f"must be one of {', '.join(allowed)}")
-    return allowed.index(value)
 
 
 def _flat(a: np.ndarray) -> tuple:

@@ -1,26 +1,42 @@
-"""Attitude layer (500 Hz by default, §10): thrust magnitude, DYGC or GC moment, allocation.
+"""Attitude layer (500 Hz by default, §10): thrust magnitude, the selected controller's moment,
+allocation.
 
 f_i = -u_i . b3_i (22) with the current b3 and the held u_i; the moment from the selected
-controller; rotor commands from the allocation (M1) with per-rotor clipping or yaw-last; the
-integrals by forward Euler, with the conditional yaw anti-windup of Q26 as an option (the yaw
-integral is frozen on updates where the allocation could not deliver the demanded M3).
+controller (registry.CONTROLLERS; one explicit branch per id, and an unknown id yields NaN
+commands, never another controller's); rotor commands from the allocation (M1) with per-rotor
+clipping or yaw-last; the integrals by forward Euler or the trapezoidal rule
+(``controller.attitude_integral``), with the conditional yaw anti-windup of Q26 as an option
+(the yaw integral is frozen on updates where the allocation could not deliver the demanded M3).
 """
 
 from __future__ import annotations
 
+import math
+
 from cable_yaw._jit import jit
 from cable_yaw.control.dygc import dygc_moment
 from cable_yaw.control.gc import gc_moment
-from cable_yaw.control.params import CONTROLLER_GC
+from cable_yaw.control.params import (
+    ATT_INTEGRAL_TRAPEZOID,
+    CONTROLLER_DYGC,
+    CONTROLLER_GC,
+    CONTROLLER_TILT_PRIORITIZED,
+)
+from cable_yaw.control.tilt_prioritized import tilt_prioritized_moment
 from cable_yaw.geometry import col, dot, load3, load33, mat_at, row3, row9
 from cable_yaw.plant.actuators import allocate
 from cable_yaw.plant.state import quad_base
+
+# the controller ids this kernel has a branch for (make_control_params refuses any other)
+DISPATCHED_CONTROLLERS = (CONTROLLER_DYGC, CONTROLLER_GC, CONTROLLER_TILT_PRIORITIZED)
 
 
 @jit(inline="always")
 def attitude_update(y, P, C, CS):
     """Rotor commands for every quadrotor into ``CS.rotor_cmd`` (n, 4), the demanded moments into
-    ``CS.M_cmd`` (n, 3), and one Euler step of the attitude integrals ``CS.integ``."""
+    ``CS.M_cmd`` (n, 3), and one step of the attitude integrals ``CS.integ`` (the last
+    integrand is kept in ``CS.integ_rate[:, :3]`` for the trapezoidal rule, column 3 = 1 once
+    it holds one)."""
     n = P.n
     dt = C.dt_att
     for i in range(n):
@@ -31,20 +47,43 @@ def attitude_update(y, P, C, CS):
         f = -dot(row3(CS.u, i), col(R, 2))
         eI = row3(CS.integ, i)
         Rd = row9(CS.Rd, i)
-        if C.controller == CONTROLLER_GC:
-            M, rate = gc_moment(R, W, J, Rd, row3(CS.Wd, i), row3(CS.Wd_dot, i), eI, C)
-        else:
+        if C.controller == CONTROLLER_DYGC:
             M, rate = dygc_moment(
                 R, W, J, row3(CS.b3d, i), row3(CS.b3d_dot, i), row3(CS.b3d_ddot, i), row3(CS.b1c, i), Rd,
                 row3(CS.Wd, i), row3(CS.Wd_dot, i), eI, C,
             )  # fmt: skip
+        elif C.controller == CONTROLLER_GC:
+            M, rate = gc_moment(R, W, J, Rd, row3(CS.Wd, i), row3(CS.Wd_dot, i), eI, C)
+        elif C.controller == CONTROLLER_TILT_PRIORITIZED:
+            M, rate = tilt_prioritized_moment(R, W, J, Rd, row3(CS.Wd, i), row3(CS.Wd_dot, i), C)
+        else:  # an id without a branch: NaN commands (the loop stops as diverged), never a default
+            for j in range(4):
+                CS.rotor_cmd[i, j] = math.nan
+            for k in range(3):
+                CS.M_cmd[i, k] = math.nan
+            continue
         cmd, m3 = allocate(f, M, P.lever, P.c_tau, P.f_max, C.allocation)
         for j in range(4):
             CS.rotor_cmd[i, j] = cmd[j]
         for k in range(3):
             CS.M_cmd[i, k] = M[k]
-        CS.integ[i, 0] += dt * rate[0]
-        CS.integ[i, 1] += dt * rate[1]
+        if C.attitude_integral == ATT_INTEGRAL_TRAPEZOID:
+            if CS.integ_rate[i, 3] == 0.0:
+                step = (dt * rate[0], dt * rate[1], dt * rate[2])
+            else:
+                h2 = 0.5 * dt
+                step = (
+                    h2 * (rate[0] + CS.integ_rate[i, 0]),
+                    h2 * (rate[1] + CS.integ_rate[i, 1]),
+                    h2 * (rate[2] + CS.integ_rate[i, 2]),
+                )
+            for k in range(3):
+                CS.integ_rate[i, k] = rate[k]
+            CS.integ_rate[i, 3] = 1.0
+        else:
+            step = (dt * rate[0], dt * rate[1], dt * rate[2])
+        CS.integ[i, 0] += step[0]
+        CS.integ[i, 1] += step[1]
         yaw_saturated = abs(m3 - M[2]) > 1e-12 * (1.0 + abs(M[2]))
         if not (C.yaw_antiwindup and yaw_saturated):
-            CS.integ[i, 2] += dt * rate[2]
+            CS.integ[i, 2] += step[2]

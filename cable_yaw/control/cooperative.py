@@ -14,7 +14,9 @@ import math
 from cable_yaw._jit import jit
 from cable_yaw.control.feedforward import dirty_derivative3
 from cable_yaw.control.params import (
+    ACCEL_MEASURED_FD,
     ACCEL_ORACLE,
+    ACCEL_PRED_DIST,
     ATT_FF_FD,
     CABLE_FF_FD,
     CABLE_FF_ROT,
@@ -144,7 +146,24 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
     if C.accel_source == ACCEL_ORACLE:
         acc0 = sub(load3(dy_last, V0), scale(P.g, E3))
         Wdot0 = load3(dy_last, W0)
-    else:
+    elif C.accel_source == ACCEL_PRED_DIST:  # Q11 option: the estimates added to the prediction
+        acc0 = scale(1.0 / P.m0, add(add(sum_mu, est_x0), sum_par))
+        Wdot0 = matvec(
+            P.J0inv, sub(add(add(sum_mu_moment, est_R0), sum_par_moment), cross(W0v, matvec(P.J0, W0v)))
+        )
+    elif C.accel_source == ACCEL_MEASURED_FD:  # A-fd: filtered differences of the measured v0, W0
+        if first:
+            xdd0 = (0.0, 0.0, 0.0)
+            Wdot0 = (0.0, 0.0, 0.0)
+        else:
+            xdd0 = dirty_derivative3(row3(CS.accel_fd, 2), sub(v0, row3(CS.accel_fd, 0)), C.tau_f, C.dt_coop)
+            Wdot0 = dirty_derivative3(row3(CS.accel_fd, 3), sub(W0v, row3(CS.accel_fd, 1)), C.tau_f, C.dt_coop)
+        store_row3(CS.accel_fd, 0, v0)
+        store_row3(CS.accel_fd, 1, W0v)
+        store_row3(CS.accel_fd, 2, xdd0)
+        store_row3(CS.accel_fd, 3, Wdot0)
+        acc0 = sub(xdd0, scale(P.g, E3))
+    else:  # ACCEL_PRED (A-pred, Lee's closed-loop values)
         acc0 = scale(1.0 / P.m0, sum_mu)
         Wdot0 = matvec(P.J0inv, sub(sum_mu_moment, cross(W0v, matvec(P.J0, W0v))))
 

@@ -7,6 +7,7 @@ yaw moment alone, so a heading command never enters the thrust-direction loop.
 from __future__ import annotations
 
 from cable_yaw._jit import jit
+from cable_yaw.control.params import own_params
 from cable_yaw.geometry import add, col, cross, dot, matvec, scale, sub
 
 
@@ -39,3 +40,8 @@ def dygc_moment(R, W, J, b3d, b3d_dot, b3d_ddot, b1c, Rd, Wd, Wd_dot, eI, C):
     M3 = -C.ky * ey - C.kwy * ewy - C.kIy * eI[2] + J3 * w3d_dot  # (55)
     s = add(ewb, scale(C.cIb, eb))
     return (M1, M2, M3), (dot(s, b1), dot(s, b2), ewy + C.cIy * ey)
+
+
+def make_own_params(given: dict, gains: object, P: object) -> tuple:
+    """DYGC has no parameters of its own (its gains are Table 4's)."""
+    return own_params("controller.params", given, {})

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from cable_yaw._jit import jit
 from cable_yaw.control.cooperative import attitude_errors
+from cable_yaw.control.params import own_params
 from cable_yaw.geometry import add, cross, matTmul, matvec
 
 
@@ -28,3 +29,8 @@ def gc_moment(R, W, J, Rd, Wd, Wd_dot, eI, C):
     M = add(M, add(cross(Wr, matvec(J, Wr)), matvec(J, matvec(matTmul(R, Rd), Wd_dot))))
     c = C.gc_c
     return M, add(eW, (c[0] * eR[0], c[1] * eR[1], c[2] * eR[2]))
+
+
+def make_own_params(given: dict, gains: object, P: object) -> tuple:
+    """GC has no parameters of its own (its gains are Table 4's, (63))."""
+    return own_params("controller.params", given, {})

@@ -12,13 +12,27 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from cable_yaw import config as cf
-from cable_yaw.params import PlantParams, _choice, _fail, _positive, load_distribution_matrix
+from cable_yaw import registry as R
+from cable_yaw.params import PlantParams, load_distribution_matrix
+from cable_yaw.validate import choice, fail, positive
 
-CONTROLLER_DYGC, CONTROLLER_GC = 0, 1
-PAYLOAD_GAINS_INERTIA_SCALED, PAYLOAD_GAINS_MOMENT, PAYLOAD_GAINS_PER_AXIS = 0, 1, 2
-CABLE_FF_FD, CABLE_FF_ROT, CABLE_FF_ZERO = 0, 1, 2
-ATT_FF_FD, ATT_FF_ZERO = 0, 1
-ACCEL_PRED, ACCEL_ORACLE = 0, 1
+# kernel ids (fixed integers of cable_yaw.registry, never positions in a list)
+CONTROLLER_DYGC = R.CONTROLLERS.id("dygc")
+CONTROLLER_GC = R.CONTROLLERS.id("gc")
+CONTROLLER_TILT_PRIORITIZED = R.CONTROLLERS.id("tilt_prioritized")
+PAYLOAD_GAINS_INERTIA_SCALED = R.PAYLOAD_ATT_GAINS.id("inertia_scaled")
+PAYLOAD_GAINS_MOMENT = R.PAYLOAD_ATT_GAINS.id("moment")
+PAYLOAD_GAINS_PER_AXIS = R.PAYLOAD_ATT_GAINS.id("per_axis")
+CABLE_FF_FD, CABLE_FF_ROT, CABLE_FF_ZERO = (R.CABLE_FF.id(k) for k in ("fd", "rot", "zero"))
+ATT_FF_FD, ATT_FF_ZERO = R.ATT_FF.id("fd"), R.ATT_FF.id("zero")
+ACCEL_PRED, ACCEL_ORACLE, ACCEL_PRED_DIST, ACCEL_MEASURED_FD = (
+    R.ACCEL_SOURCES.id(k) for k in ("pred", "oracle", "pred_dist", "measured_fd")
+)
+ATT_INTEGRAL_EULER = R.ATTITUDE_INTEGRAL.id("euler")
+ATT_INTEGRAL_TRAPEZOID = R.ATTITUDE_INTEGRAL.id("trapezoid")
+_fail, _positive, _choice = fail, positive, choice  # former names
+# every controller's own parameters share one type (every kernel branch is compiled for it)
+OWN_SIZE = 8
 
 
 class ControlParams(NamedTuple):
@@ -59,6 +73,8 @@ class ControlParams(NamedTuple):
     cIy: float
     gc_c: tuple  # 3: integral weight c of (62)
     Pdag: np.ndarray  # (3n, 6) = P^T (P P^T)^{-1} of (32)
+    attitude_integral: int  # ATT_INTEGRAL_EULER | ATT_INTEGRAL_TRAPEZOID
+    own: tuple  # OWN_SIZE floats: the selected controller's own parameters (its builder), 0-padded
 
 
 def _gain(field: str, value: Any) -> float:
@@ -89,14 +105,16 @@ def make_control_params(
 ) -> ControlParams:
     """Validated :class:`ControlParams` (raises :class:`ParameterError` with one line)."""
     c, g = controller, gains
+    ctrl = R.CONTROLLERS.get(c.name)
+    _check_dispatched(ctrl)
     kR0 = _gain3("gains.kR0", g.kR0)
     kW0 = _gain3("gains.kW0", g.kW0)
-    payload_gains = _choice("controller.payload_att_gains", c.payload_att_gains, cf.PAYLOAD_ATT_GAINS)
+    payload_gains = choice("controller.payload_att_gains", c.payload_att_gains, R.PAYLOAD_ATT_GAINS)
     if payload_gains == PAYLOAD_GAINS_PER_AXIS:  # §14.2: only the rod-axis (body y) gains cut 10x
         kR0 = (kR0[0], kR0[1] / 10.0, kR0[2])
         kW0 = (kW0[0], kW0[1] / 10.0, kW0[2])
     cIb, cIy = _gain("gains.cIb", g.cIb), _gain("gains.cIy", g.cIy)
-    scaling = _choice("controller.estimator_x0_scaling", c.estimator_x0_scaling, cf.ESTIMATOR_X0_SCALING)
+    scaling = choice("controller.estimator_x0_scaling", c.estimator_x0_scaling, R.ESTIMATOR_X0_SCALING)
     hx0 = _gain("gains.hx0", g.hx0)
     coop_every = _rate_steps("sim.cooperative_hz", sim.cooperative_hz, h)
     att_every = _rate_steps("sim.attitude_hz", sim.attitude_hz, h)
@@ -110,17 +128,18 @@ def make_control_params(
     Pdag = PPt.T @ np.linalg.inv(PPt @ PPt.T)
     tau_f = _positive("controller.tau_f", c.tau_f, "s")
     return ControlParams(
-        controller=_choice("controller.name", c.name, cf.CONTROLLERS),
-        allocation=_choice("controller.allocation", c.allocation, cf.ALLOCATIONS),
-        yaw_antiwindup=bool(_choice("controller.yaw_antiwindup", c.yaw_antiwindup, cf.YAW_ANTIWINDUP)),
+        controller=ctrl.id,
+        allocation=choice("controller.allocation", c.allocation, R.ALLOCATIONS),
+        yaw_antiwindup=choice("controller.yaw_antiwindup", c.yaw_antiwindup, R.YAW_ANTIWINDUP)
+        == R.YAW_ANTIWINDUP.id("conditional"),
         payload_gains=payload_gains,
-        cable_ff=_choice("controller.cable_ff", c.cable_ff, cf.CABLE_FF),
-        att_ff=_choice("controller.att_ff", c.att_ff, cf.ATT_FF),
-        accel_source=_choice("controller.accel_source", c.accel_source, cf.ACCEL_SOURCES),
-        parallel_projected=_choice(
-            "controller.parallel_disturbance", c.parallel_disturbance, cf.PARALLEL_DISTURBANCE
+        cable_ff=choice("controller.cable_ff", c.cable_ff, R.CABLE_FF),
+        att_ff=choice("controller.att_ff", c.att_ff, R.ATT_FF),
+        accel_source=choice("controller.accel_source", c.accel_source, R.ACCEL_SOURCES),
+        parallel_projected=choice(
+            "controller.parallel_disturbance", c.parallel_disturbance, R.PARALLEL_DISTURBANCE
         )
-        == 0,
+        == R.PARALLEL_DISTURBANCE.id("projected"),
         tau_f=tau_f,
         dt_coop=coop_every * h,
         dt_att=att_every * h,
@@ -128,7 +147,7 @@ def make_control_params(
         att_every=att_every,
         kx0=_gain("gains.kx0", g.kx0),
         kv0=_gain("gains.kv0", g.kv0),
-        hx0=hx0 / P.m0 if scaling == 0 else hx0 * P.m0,
+        hx0=hx0 / P.m0 if scaling == R.ESTIMATOR_X0_SCALING.id("over_m0") else hx0 * P.m0,
         cx0=_gain("gains.cx0", g.cx0),
         kR0=kR0,
         kW0=kW0,
@@ -147,7 +166,32 @@ def make_control_params(
         kIy=_gain("gains.kIy", g.kIy),
         cIy=cIy,
         gc_c=(cIb, cIb, cIb)
-        if _choice("controller.gc_integral_weight", c.gc_integral_weight, cf.GC_INTEGRAL_WEIGHT) == 0
+        if choice("controller.gc_integral_weight", c.gc_integral_weight, R.GC_INTEGRAL_WEIGHT)
+        == R.GC_INTEGRAL_WEIGHT.id("scalar")
         else (cIb, cIb, cIy),
         Pdag=Pdag,
+        attitude_integral=choice("controller.attitude_integral", c.attitude_integral, R.ATTITUDE_INTEGRAL),
+        own=ctrl.build()(dict(c.params or {}), g, P),
     )
+
+
+def _check_dispatched(ctrl: R.Option) -> None:
+    """Refuse a registered controller the attitude kernel has no branch for (it would run as
+    nothing, or as another controller)."""
+    from cable_yaw.control.attitude import DISPATCHED_CONTROLLERS
+
+    if ctrl.id not in DISPATCHED_CONTROLLERS:
+        fail("controller.name", ctrl.name, f"id {ctrl.id} has no branch in control/attitude.py (registered only)")
+
+
+def own_params(field: str, given: dict[str, Any], defaults: dict[str, float]) -> tuple:
+    """A controller's own parameters as a float tuple in the order of ``defaults`` (name ->
+    default), padded with zeros to :data:`OWN_SIZE`, each a non-negative gain; a key not in ``defaults`` is refused (a misspelt gain
+    would be silently ignored)."""
+    bad = sorted(set(given) - set(defaults))
+    if bad:
+        fail(f"{field}.{bad[0]}", given[bad[0]], f"not a parameter of this controller ({', '.join(defaults)})")
+    if len(defaults) > OWN_SIZE:
+        raise RuntimeError(f"a controller may have at most {OWN_SIZE} own parameters")
+    vals = [_gain(f"{field}.{k}", given.get(k, v)) for k, v in defaults.items()]
+    return tuple(vals + [0.0] * (OWN_SIZE - len(vals)))

@@ -18,6 +18,8 @@ class CtrlState(NamedTuple):
     est_R0: np.ndarray  # (3,) Delta-bar_R0, body, N m
     est_xi: np.ndarray  # (n, 3) Delta-bar_xi, N
     integ: np.ndarray  # (n, 3) DYGC [e_I1, e_I2, e_Iy] or GC e_I (body)
+    integ_rate: np.ndarray  # (n, 4) last integrand of integ (trapezoid rule), [:, 3] = 1 once set
+    accel_fd: np.ndarray  # (4, 3) accel_source=measured_fd: last v0, Omega0 (body), their derivatives
     # held outputs of the cooperative layer, per quadrotor / cable
     u: np.ndarray  # (n, 3) desired force u_i (39), N
     b1d: np.ndarray  # (n, 3) heading command
@@ -49,6 +51,6 @@ def make_ctrl_state(n: int) -> CtrlState:
     """All zeros (§11.6: estimates, integrals and differentiator memories start at zero)."""
     shapes = {
         "est_x0": (3,), "est_R0": (3,), "x0d": (3,), "v0d": (3,), "R0d": (9,), "Fd": (3,), "Md": (3,),
-        "Rd": (n, 9), "rotor_cmd": (n, 4), "flags": (3,),
+        "Rd": (n, 9), "rotor_cmd": (n, 4), "flags": (3,), "integ_rate": (n, 4), "accel_fd": (4, 3),
     }  # fmt: skip
     return CtrlState(**{f: np.zeros(shapes.get(f, (n, 3))) for f in CtrlState._fields})

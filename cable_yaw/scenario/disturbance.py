@@ -17,7 +17,8 @@ import numpy as np
 
 from cable_yaw._jit import jit
 from cable_yaw.config import DisturbanceConfig
-from cable_yaw.params import _fail, _positive
+from cable_yaw.validate import fail as _fail
+from cable_yaw.validate import positive as _positive
 
 SIGN_FIELDS = ("sign_payload_force", "sign_payload_moment", "sign_quad_force", "sign_quad_moment")
 

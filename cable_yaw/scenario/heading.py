@@ -4,6 +4,10 @@ Until the yaw switch tau0 (start of lap 2) every quadrotor heads along the paylo
 (58); from tau0 on, quadrotor i heads horizontally from its position towards its viewpoint V_i
 (the viewpoints are at the quadrotors' own altitude, so only x, y matter). The switch is a step.
 Frames: inertial, e3 down, b1d = (cos psi, sin psi, 0).
+
+``heading.mode=fixed`` (the conventional practice the paper's introduction describes): every
+quadrotor holds one yaw throughout, ``heading.fixed_yaw_deg`` or, when that is unset, the
+payload's heading command at the first update.
 """
 
 from __future__ import annotations
@@ -14,21 +18,29 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from cable_yaw._jit import jit
-from cable_yaw.config import VIEWPOINT_FROM, HeadingConfig
-from cable_yaw.params import _choice, _fail, _positive
+from cable_yaw.config import HeadingConfig
+from cable_yaw.registry import HEADING_MODES, VIEWPOINT_FROM
+from cable_yaw.validate import choice, fail, positive
 
-VIEWPOINT_FROM_ACTUAL = 0  # x_i is the actual quadrotor position (§11.4, Q20 reading)
-VIEWPOINT_FROM_DESIRED = 1  # x_i is the desired quadrotor position
+_choice, _fail, _positive = choice, fail, positive
+VIEWPOINT_FROM_ACTUAL = VIEWPOINT_FROM.id("actual")  # x_i is the actual quadrotor position (Q20)
+VIEWPOINT_FROM_DESIRED = VIEWPOINT_FROM.id("desired")  # x_i is the desired quadrotor position
+HEADING_VIEWPOINT = HEADING_MODES.id("viewpoint")
+HEADING_FIXED = HEADING_MODES.id("fixed")
 
 
 class HeadingParams(NamedTuple):
     """``viewpoints`` (n, 2) inertial x, y of V_i (m); ``viewpoint_from``
     (:data:`VIEWPOINT_FROM_ACTUAL` | :data:`VIEWPOINT_FROM_DESIRED`: which quadrotor position the
-    caller passes); ``min_distance`` (m): closer than this to V_i the previous b1d is held."""
+    caller passes); ``min_distance`` (m): closer than this to V_i the previous b1d is held;
+    ``mode`` (:data:`HEADING_VIEWPOINT` | :data:`HEADING_FIXED`) and ``fixed_yaw`` (rad, NaN:
+    the payload's heading command at the first update)."""
 
     viewpoints: np.ndarray
     viewpoint_from: int
     min_distance: float
+    mode: int
+    fixed_yaw: float
 
 
 def _viewpoints(value: Any, n: int) -> np.ndarray:
@@ -49,7 +61,21 @@ def make_heading_params(cfg: HeadingConfig | None = None, n: int = 4) -> Heading
         viewpoints=_viewpoints(cfg.viewpoints, n),
         viewpoint_from=int(_choice("heading.viewpoint_from", cfg.viewpoint_from, VIEWPOINT_FROM)),
         min_distance=_positive("heading.min_distance", cfg.min_distance, "m"),
+        mode=choice("heading.mode", cfg.mode, HEADING_MODES),
+        fixed_yaw=_fixed_yaw(cfg.fixed_yaw_deg),
     )
+
+
+def _fixed_yaw(value: Any) -> float:
+    if value is None:
+        return math.nan
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = math.nan
+    if not math.isfinite(v):
+        fail("heading.fixed_yaw_deg", value, "must be a finite angle (deg) or null (the payload's heading)")
+    return math.radians(v)
 
 
 @jit(inline="always")
@@ -61,7 +87,16 @@ def heading_command(tau, tau0, psi0d, x_i, i, HP, b1d_prev):
     m, inertial; actual or desired according to ``HP.viewpoint_from``, chosen by the caller); if
     that horizontal distance is below ``HP.min_distance`` the previous command ``b1d_prev`` is
     returned unchanged.
+
+    ``HP.mode == HEADING_FIXED``: (cos psi, sin psi, 0) at all times, psi = ``HP.fixed_yaw``, or
+    if that is NaN the previous command, the first one being the payload heading psi0d.
     """
+    if HP.mode == HEADING_FIXED:
+        if not math.isnan(HP.fixed_yaw):
+            return (math.cos(HP.fixed_yaw), math.sin(HP.fixed_yaw), 0.0)
+        if b1d_prev[0] == 0.0 and b1d_prev[1] == 0.0:  # the first update (CS.b1d starts at zero)
+            return (math.cos(psi0d), math.sin(psi0d), 0.0)
+        return b1d_prev
     if tau < tau0:
         return (math.cos(psi0d), math.sin(psi0d), 0.0)
     dx = HP.viewpoints[i, 0] - x_i[0]

@@ -21,11 +21,13 @@ from typing import Any
 import numpy as np
 
 from cable_yaw.analysis.metrics import compute_metrics
-from cable_yaw.config import RunConfig
+from cable_yaw.config import RunConfig, plain
 from cable_yaw.control.params import ControlParams, make_control_params
 from cable_yaw.control.state import make_ctrl_state
 from cable_yaw.io.runlog import compute_errors, write_json_atomic, write_run, yaml_dump
-from cable_yaw.params import PlantParams, StepParams, _fail, _positive, make_plant_params, make_step_params
+from cable_yaw.params import PlantParams, StepParams, make_plant_params, make_step_params
+from cable_yaw.validate import fail as _fail
+from cable_yaw.validate import positive as _positive
 from cable_yaw.plant.state import hover_state
 from cable_yaw.scenario.disturbance import make_disturbance_params
 from cable_yaw.scenario.heading import make_heading_params
@@ -208,7 +210,7 @@ def git_commit() -> str:
 
 def config_yaml(cfg: RunConfig) -> str:
     """The resolved run config as YAML text (what the log's ``config`` attribute stores)."""
-    return yaml_dump(dataclasses.asdict(cfg))
+    return yaml_dump(plain(dataclasses.asdict(cfg)))
 
 
 def root_attributes(result: RunResult, overrides: list[str], cfg_yaml: str) -> dict[str, Any]:
@@ -221,8 +223,8 @@ def root_attributes(result: RunResult, overrides: list[str], cfg_yaml: str) -> d
         "git_commit": git_commit(),
         "config": cfg_yaml,
         "overrides": list(overrides),
-        "controller": result.prepared.cfg.controller.name,
-        "traj": result.prepared.cfg.traj.name,
+        "controller": str(plain(result.prepared.cfg.controller.name)),
+        "traj": str(result.prepared.cfg.traj.name),
         "status": result.status,
         "status_reason": result.status_reason,
         "status_time": float(result.status_time),

@@ -1,0 +1,204 @@
+"""Registries of the configuration's choices: every option a config field can select is one
+registered :class:`Option` with its config name, its kernel id and (for controllers) the
+builder of its own parameters.
+
+The structured-config schemas (:mod:`cable_yaw.config`) type each choice field with the
+registry's :meth:`Registry.enum`, so Hydra/OmegaConf refuse an unknown name at compose time; the
+parameter builders turn a name (or enum member) into the kernel id with :meth:`Registry.get`;
+the kernels dispatch on those ids and every kernel that dispatches declares the ids it handles,
+so a registered option without a kernel branch is refused before anything runs (tests loop
+over every registry). Ids are fixed integers, never positions: appending, reordering or
+removing an option does not change the meaning of another.
+
+No numba, no Hydra here (this module sits below :mod:`cable_yaw.config`).
+"""
+
+from __future__ import annotations
+
+import enum
+import importlib
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+from cable_yaw.validate import ParameterError
+
+
+class Option(NamedTuple):
+    """One selectable option: ``name`` (the config value), ``id`` (the kernel's integer),
+    ``doc`` (one line) and ``builder`` (``"module:function"``, resolved lazily; controllers)."""
+
+    name: str
+    id: int
+    doc: str = ""
+    builder: str = ""
+
+    def build(self) -> Callable[..., Any]:
+        """The builder function (imported on first use, so this module stays import-light)."""
+        module, _, attr = self.builder.partition(":")
+        return getattr(importlib.import_module(module), attr)
+
+
+class Registry:
+    """The options of one config field (``field`` is its dotted config path)."""
+
+    def __init__(self, field: str, enum_name: str) -> None:
+        self.field = field
+        self.enum_name = enum_name
+        self._options: dict[str, Option] = {}
+        self._enum: type[enum.StrEnum] | None = None
+
+    def register(self, name: str, id: int, doc: str = "", builder: str = "") -> Option:
+        """Add an option; a name or id used twice, or a registration after the schema's enum
+        was built, is a programming error and fails at import."""
+        if self._enum is not None:
+            raise RuntimeError(f"{self.field}: {name!r} registered after the schema enum was built")
+        if name in self._options or id in self.ids:
+            raise RuntimeError(f"{self.field}: option {name!r} or id {id} registered twice")
+        opt = Option(name, int(id), doc, builder)
+        self._options[name] = opt
+        return opt
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self._options)
+
+    @property
+    def ids(self) -> tuple[int, ...]:
+        return tuple(o.id for o in self._options.values())
+
+    @property
+    def options(self) -> tuple[Option, ...]:
+        return tuple(self._options.values())
+
+    def id(self, name: str) -> int:
+        """The kernel id of a registered name (for module-level kernel constants)."""
+        return self._options[name].id
+
+    def get(self, value: Any, field: str | None = None) -> Option:
+        """The option selected by ``value`` (a name or a member of :meth:`enum`); anything else
+        raises :class:`ParameterError` naming the field and the allowed names."""
+        name = value.value if isinstance(value, enum.Enum) else value
+        if not isinstance(name, str) or name not in self._options:
+            raise ParameterError(f"{field or self.field} = {name!r}: must be one of {', '.join(self.names)}")
+        return self._options[name]
+
+    @property
+    def enum(self) -> type[enum.StrEnum]:
+        """The schema type: a ``StrEnum`` whose member names and values are the option names."""
+        if self._enum is None:
+            self._enum = enum.StrEnum(self.enum_name, {n: n for n in self._options})
+            self._enum.__module__ = "cable_yaw.config"
+        return self._enum
+
+    def __iter__(self):
+        return iter(self._options.values())
+
+    def __repr__(self) -> str:
+        return f"Registry({self.field}: {', '.join(f'{o.name}={o.id}' for o in self)})"
+
+
+ALL: dict[str, Registry] = {}
+
+
+def registry(field: str, enum_name: str, *options: tuple) -> Registry:
+    """A new registry for ``field`` with ``(name, id, doc[, builder])`` options."""
+    r = Registry(field, enum_name)
+    for o in options:
+        r.register(*o)
+    ALL[field] = r
+    return r
+
+
+# ---- plant and integrator --------------------------------------------------------------------
+PLANT_MODELS = registry(
+    "plant.model", "PlantModel",
+    ("elastic_exact", 0, "Model A (§4.2): massless spring-damper cables, exact (reading)"),
+    ("paper_rigid_coupled", 1, "Model B (§4.1): the paper's rigid-coupled equations"),
+)  # fmt: skip
+INTEGRATORS = registry(
+    "sim.integrator.method", "IntegratorMethod",
+    ("rkmk4", 0, "Munthe-Kaas RK4 on the groups"),
+    ("rk4_projected", 1, "embedded RK4 + projection"),
+)  # fmt: skip
+
+# ---- controller -------------------------------------------------------------------------------
+# A controller's builder returns the tuple of its own parameters (ControlParams.own) from its
+# config's ``params`` mapping; the attitude layer dispatches on the id (control/attitude.py).
+CONTROLLERS = registry(
+    "controller.name", "ControllerName",
+    ("dygc", 0, "decoupled-yaw geometric control on S2 x S1 (§8)", "cable_yaw.control.dygc:make_own_params"),
+    ("gc", 1, "geometric PID on SO(3) (§9)", "cable_yaw.control.gc:make_own_params"),
+    ("tilt_prioritized", 2, "tilt-prioritized quaternion control (Brescianini & D'Andrea 2020)",
+     "cable_yaw.control.tilt_prioritized:make_own_params"),
+)  # fmt: skip
+ALLOCATIONS = registry(
+    "controller.allocation", "Allocation",
+    ("clip", 0, "per-rotor clipping to [0, f_max] (paper-literal)"),
+    ("yaw_last", 1, "f, M1, M2 first, then the largest feasible M3 (§16 reading, Q13)"),
+)  # fmt: skip
+YAW_ANTIWINDUP = registry(
+    "controller.yaw_antiwindup", "YawAntiwindup",
+    ("none", 0, "paper-literal"),
+    ("conditional", 1, "freeze the yaw integral while M3 is clipped (§16 reading, Q26)"),
+)  # fmt: skip
+PAYLOAD_ATT_GAINS = registry(
+    "controller.payload_att_gains", "PayloadAttGains",
+    ("inertia_scaled", 0, "M_fb = J0 (-kR e_R - kW e_W) (Q1 reading)"),
+    ("moment", 1, "gains are moments (paper-literal)"),
+    ("per_axis", 2, "inertia-scaled with the rod-axis gains / 10 (§14.2)"),
+)  # fmt: skip
+CABLE_FF = registry(
+    "controller.cable_ff", "CableFF",
+    ("fd", 0, "omega_d, omega_d' by filtered finite differences (§5.6)"),
+    ("rot", 1, "from the payload's rotation rate"),
+    ("zero", 2, "no feed-forward"),
+)  # fmt: skip
+ATT_FF = registry(
+    "controller.att_ff", "AttFF",
+    ("fd", 0, "b3d', b3d'', Omega_d, Omega_d' by filtered finite differences (§8.1)"),
+    ("zero", 1, "no feed-forward"),
+)  # fmt: skip
+ACCEL_SOURCES = registry(
+    "controller.accel_source", "AccelSource",
+    ("pred", 0, "a_i (36) from the distributed forces (Q11 reading)"),
+    ("oracle", 1, "the plant's accelerations of the last step"),
+    ("pred_dist", 2, "the prediction with the disturbance estimates added (Q11)"),
+    ("measured_fd", 3, "filtered finite differences of the measured v0, Omega0"),
+)  # fmt: skip
+PARALLEL_DISTURBANCE = registry(
+    "controller.parallel_disturbance", "ParallelDisturbance",
+    ("projected", 0, "q q^T Delta_xi in (26), (28) (Q8 reading)"),
+    ("full", 1, "the full Delta_xi"),
+)  # fmt: skip
+GC_INTEGRAL_WEIGHT = registry(
+    "controller.gc_integral_weight", "GcIntegralWeight",
+    ("scalar", 0, "c = c_Ib (literal, Q14)"),
+    ("separated", 1, "diag(c_Ib, c_Ib, c_Iy)"),
+)  # fmt: skip
+ESTIMATOR_X0_SCALING = registry(
+    "controller.estimator_x0_scaling", "EstimatorX0Scaling",
+    ("over_m0", 0, "h_x0 / m0 in (43) (Q9 reading)"),
+    ("times_m0", 1, "h_x0 m0"),
+)  # fmt: skip
+ATTITUDE_INTEGRAL = registry(
+    "controller.attitude_integral", "AttitudeIntegral",
+    ("euler", 0, "forward Euler of the attitude integrals (49), (54), (62)"),
+    ("trapezoid", 1, "trapezoidal rule (the mean of the last and the current integrand)"),
+)  # fmt: skip
+
+# ---- scenario ---------------------------------------------------------------------------------
+PREP_MODES = registry(
+    "traj.prep", "PrepMode",
+    ("smooth", 0, "C^3 preparatory phase (§11.3 reading)"),
+    ("literal", 1, "uniform acceleration, C^1 (paper-literal)"),
+)  # fmt: skip
+HEADING_MODES = registry(
+    "heading.mode", "HeadingMode",
+    ("viewpoint", 0, "payload heading until the yaw switch, then toward each viewpoint (§11.4)"),
+    ("fixed", 1, "yaw held at heading.fixed_yaw_deg, or the payload's initial heading"),
+)  # fmt: skip
+VIEWPOINT_FROM = registry(
+    "heading.viewpoint_from", "ViewpointFrom",
+    ("actual", 0, "the actual quadrotor position (Q20 reading)"),
+    ("desired", 1, "the desired quadrotor position"),
+)  # fmt: skip
