@@ -11,6 +11,7 @@ runner.
 
 from __future__ import annotations
 
+import re
 import shutil
 import sys
 import tempfile
@@ -22,7 +23,7 @@ from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
-from omegaconf.errors import OmegaConfBaseException
+from omegaconf.errors import OmegaConfBaseException, ValidationError
 
 from cable_yaw.config import RunConfig, from_dict
 from cable_yaw.params import ParameterError
@@ -60,6 +61,16 @@ class UsageError(Exception):
 
 
 def _one_line(exc: BaseException) -> str:
+    """One line for an error. OmegaConf's refusal of a value (a choice outside its registry's
+    enum, a wrong type) is reported as ``field = value: must be one of ...``; Hydra wraps it in a
+    "could not merge" message that names neither."""
+    cause = exc.__cause__ or exc.__context__
+    if isinstance(cause, ValidationError) and getattr(cause, "full_key", None):
+        msg = str(getattr(cause, "msg", cause)).split("\n")[0]
+        m = re.match(r"Invalid value '(.*)', expected one of \[(.*)\]$", msg)
+        if m:
+            return f"{cause.full_key} = {m.group(1)!r}: must be one of {m.group(2)}"
+        return f"{cause.full_key}: {' '.join(msg.split())}"
     text = " ".join(str(exc).split())
     return text or exc.__class__.__name__
 

@@ -67,23 +67,19 @@ def attitude_update(y, P, C, CS):
             CS.rotor_cmd[i, j] = cmd[j]
         for k in range(3):
             CS.M_cmd[i, k] = M[k]
+        yaw_saturated = abs(m3 - M[2]) > 1e-12 * (1.0 + abs(M[2]))
+        hold_yaw = C.yaw_antiwindup and yaw_saturated
         if C.attitude_integral == ATT_INTEGRAL_TRAPEZOID:
-            if CS.integ_rate[i, 3] == 0.0:
-                step = (dt * rate[0], dt * rate[1], dt * rate[2])
-            else:
-                h2 = 0.5 * dt
-                step = (
-                    h2 * (rate[0] + CS.integ_rate[i, 0]),
-                    h2 * (rate[1] + CS.integ_rate[i, 1]),
-                    h2 * (rate[2] + CS.integ_rate[i, 2]),
-                )
+            # the mean of the last and the current integrand (Euler on the first update)
+            h2 = 0.5 * dt
             for k in range(3):
+                prev = CS.integ_rate[i, k] if CS.integ_rate[i, 3] != 0.0 else rate[k]
+                if k < 2 or not hold_yaw:
+                    CS.integ[i, k] += h2 * (rate[k] + prev)
                 CS.integ_rate[i, k] = rate[k]
             CS.integ_rate[i, 3] = 1.0
-        else:
-            step = (dt * rate[0], dt * rate[1], dt * rate[2])
-        CS.integ[i, 0] += step[0]
-        CS.integ[i, 1] += step[1]
-        yaw_saturated = abs(m3 - M[2]) > 1e-12 * (1.0 + abs(M[2]))
-        if not (C.yaw_antiwindup and yaw_saturated):
-            CS.integ[i, 2] += step[2]
+        else:  # forward Euler (written as before, so that the compiled arithmetic is unchanged)
+            CS.integ[i, 0] += dt * rate[0]
+            CS.integ[i, 1] += dt * rate[1]
+            if not hold_yaw:
+                CS.integ[i, 2] += dt * rate[2]
