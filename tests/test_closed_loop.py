@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from cable_yaw import compose, load_run, simulate
+from cable_yaw import registry as R
 from cable_yaw.config import RunConfig
 from cable_yaw.io.runlog import SCHEMA
 from cable_yaw.sim.runner import prepare, run
@@ -29,10 +30,10 @@ def _hover_config(accel_source: str = "pred") -> RunConfig:
 
 @pytest.fixture(scope="module")
 def hover_runs():
-    return {src: simulate(_hover_config(src)) for src in ("pred", "oracle")}
+    return {src: simulate(_hover_config(src)) for src in ("pred", "oracle", "pred_dist")}
 
 
-@pytest.mark.parametrize("source", ["pred", "oracle"])
+@pytest.mark.parametrize("source", ["pred", "oracle", "pred_dist"])
 def test_hover_with_disturbances_converges(hover_runs, source):
     d = hover_runs[source].datasets
     tau = d["tau"]
@@ -68,7 +69,30 @@ def test_estimators_approach_the_true_disturbance(hover_runs, source):
         np.testing.assert_allclose(est.mean(0)[2] * amplification, true.mean(0)[2], rtol=0.15)
 
 
-@pytest.mark.parametrize("controller", ["dygc", "gc"])
+def _settled_vertical_estimate(run):
+    d = run.datasets
+    late = (d["tau"] > 550) & (d["tau"] < 600)
+    q = d["cables/direction"][late]
+    est = d["estimates/payload_force"][late] + _parallel(q, d["estimates/quadrotor_force"][late]).sum(1)
+    true = d["disturbances/payload_force"][late] + _parallel(q, d["disturbances/quadrotor_force"][late]).sum(
+        1
+    )
+    return est.mean(0)[2], true.mean(0)[2]
+
+
+def test_prediction_with_the_estimates_removes_the_vertical_bias(hover_runs):
+    """accel_source=pred_dist adds the disturbance estimates to the a_i prediction (36) (the
+    option equations.md §5.3 offers): the quadrotors' share of the estimated correction no
+    longer enters u_par a second time, so the settled vertical estimate is near the truth,
+    where A-pred settles at truth / (1 + sum m_i / m0)."""
+    est_pred, true = _settled_vertical_estimate(hover_runs["pred"])
+    est_dist, true_dist = _settled_vertical_estimate(hover_runs["pred_dist"])
+    assert true == pytest.approx(true_dist, rel=1e-3)
+    assert abs(est_dist - true) < 0.25 * abs(est_pred - true)
+    np.testing.assert_allclose(est_dist, true, rtol=0.15)
+
+
+@pytest.mark.parametrize("controller", R.CONTROLLERS.names)
 def test_short_slow_run_stays_bounded(controller):
     cfg = compose([f"controller={controller}", "traj=slow", "sim.t_end=10"])
     res = simulate(cfg)
@@ -83,34 +107,39 @@ def test_short_slow_run_stays_bounded(controller):
     assert np.degrees(heading[t > 5.0]).max() < 10.0  # the yaw-switch transient has settled
 
 
+# every registered option of every choice field other than the controller (cable_yaw.registry),
+# and the non-choice settings worth a run of their own
+DEFAULTS = dataclasses.asdict(RunConfig())
+
+
+def _default(field):
+    node = DEFAULTS
+    for part in field.split("."):
+        node = node[part]
+    return node
+
+
 OPTION_OVERRIDES = [
-    "controller.allocation=clip",
-    "controller.yaw_antiwindup=none",
-    "controller.payload_att_gains=moment",
-    "controller.payload_att_gains=per_axis",
-    "controller.cable_ff=rot",
-    "controller.cable_ff=zero",
-    "controller.att_ff=zero",
+    f"{reg.field}={opt.name}"
+    for reg in R.ALL.values()
+    if reg is not R.CONTROLLERS
+    for opt in reg
+    if opt.name != _default(reg.field)
+] + [
     "controller.tau_f=0.05",
-    "controller.accel_source=oracle",
-    "controller.parallel_disturbance=full",
-    "controller.gc_integral_weight=separated",
-    "controller.estimator_x0_scaling=times_m0",
     "plant=paper_rigid_coupled",
     "plant.cable_unilateral=true",
     "sim=literal",
-    "sim.integrator.method=rk4_projected",
-    "traj.prep=literal",
     "traj=fast_feasible",
     "disturbance=none",
     "disturbance.sign_quad_moment=[1,1,-1]",
-    "heading.viewpoint_from=desired",
+    "heading.fixed_yaw_deg=30",
     "sim.log_hz=500",
 ]
 
 
 @pytest.mark.parametrize("override", OPTION_OVERRIDES)
-@pytest.mark.parametrize("controller", ["dygc", "gc"])
+@pytest.mark.parametrize("controller", R.CONTROLLERS.names)
 def test_every_option_composes_and_runs(override, controller):
     """Each option composes, validates, and runs (through lap 1 and 0.5 s past the yaw switch);
     the log records the value used. A reading that destabilises the loop is a result (diverged),
