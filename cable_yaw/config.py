@@ -135,14 +135,28 @@ class ControllerConfig:
     name: ControllerName = ControllerName.dygc  # "dygc" (§8) | "gc" (§9) | "tilt_prioritized"
     allocation: Allocation = Allocation.yaw_last  # §16 reading (paper-literal: "clip"); Q13
     yaw_antiwindup: YawAntiwindup = YawAntiwindup.conditional  # §16 reading (paper-literal: "none"); Q26
-    payload_att_gains: PayloadAttGains = PayloadAttGains.inertia_scaled  # Q1 reading (literal: "moment"); "per_axis": y gains / 10
-    cable_ff: CableFF = CableFF.fd  # omega_d, omega_d' source (§5.6): filtered finite differences | "rot" | "zero"
-    att_ff: AttFF = AttFF.fd  # b3d', b3d'', Omega_d, Omega_d' source (§8.1): filtered finite differences | "zero"
+    payload_att_gains: PayloadAttGains = (
+        PayloadAttGains.inertia_scaled
+    )  # Q1 reading (literal: "moment"); "per_axis": y gains / 10
+    cable_ff: CableFF = (
+        CableFF.fd
+    )  # omega_d, omega_d' source (§5.6): filtered finite differences | "rot" | "zero"
+    att_ff: AttFF = (
+        AttFF.fd
+    )  # b3d', b3d'', Omega_d, Omega_d' source (§8.1): filtered finite differences | "zero"
     tau_f: float = 0.1  # s, time constant of the filtered finite differences (Q3)
-    accel_source: AccelSource = AccelSource.pred  # a_i (36), Q11: "pred" | "oracle" | "pred_dist" | "measured_fd"
-    parallel_disturbance: ParallelDisturbance = ParallelDisturbance.projected  # Q8: q q^T Delta_xi in (26), (28) | "full"
-    gc_integral_weight: GcIntegralWeight = GcIntegralWeight.scalar  # Q14: c = c_Ib (literal) | "separated": diag(c_Ib, c_Ib, c_Iy)
-    estimator_x0_scaling: EstimatorX0Scaling = EstimatorX0Scaling.over_m0  # Q9: h_x0 / m0 in (43) | "times_m0"
+    accel_source: AccelSource = (
+        AccelSource.pred
+    )  # a_i (36), Q11: "pred" | "oracle" | "pred_dist" | "measured_fd"
+    parallel_disturbance: ParallelDisturbance = (
+        ParallelDisturbance.projected
+    )  # Q8: q q^T Delta_xi in (26), (28) | "full"
+    gc_integral_weight: GcIntegralWeight = (
+        GcIntegralWeight.scalar
+    )  # Q14: c = c_Ib (literal) | "separated": diag(c_Ib, c_Ib, c_Iy)
+    estimator_x0_scaling: EstimatorX0Scaling = (
+        EstimatorX0Scaling.over_m0
+    )  # Q9: h_x0 / m0 in (43) | "times_m0"
     attitude_integral: AttitudeIntegral = AttitudeIntegral.euler  # (49), (54), (62): "euler" | "trapezoid"
     # the selected controller's own parameters (validated by its builder, registry.CONTROLLERS)
     params: dict[str, Any] = field(default_factory=dict)

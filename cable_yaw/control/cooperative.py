@@ -157,7 +157,9 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
             Wdot0 = (0.0, 0.0, 0.0)
         else:
             xdd0 = dirty_derivative3(row3(CS.accel_fd, 2), sub(v0, row3(CS.accel_fd, 0)), C.tau_f, C.dt_coop)
-            Wdot0 = dirty_derivative3(row3(CS.accel_fd, 3), sub(W0v, row3(CS.accel_fd, 1)), C.tau_f, C.dt_coop)
+            Wdot0 = dirty_derivative3(
+                row3(CS.accel_fd, 3), sub(W0v, row3(CS.accel_fd, 1)), C.tau_f, C.dt_coop
+            )
         store_row3(CS.accel_fd, 0, v0)
         store_row3(CS.accel_fd, 1, W0v)
         store_row3(CS.accel_fd, 2, xdd0)

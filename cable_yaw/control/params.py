@@ -181,7 +181,11 @@ def _check_dispatched(ctrl: R.Option) -> None:
     from cable_yaw.control.attitude import DISPATCHED_CONTROLLERS
 
     if ctrl.id not in DISPATCHED_CONTROLLERS:
-        fail("controller.name", ctrl.name, f"id {ctrl.id} has no branch in control/attitude.py (registered only)")
+        fail(
+            "controller.name",
+            ctrl.name,
+            f"id {ctrl.id} has no branch in control/attitude.py (registered only)",
+        )
 
 
 def own_params(field: str, given: dict[str, Any], defaults: dict[str, float]) -> tuple:
@@ -190,7 +194,9 @@ def own_params(field: str, given: dict[str, Any], defaults: dict[str, float]) ->
     would be silently ignored)."""
     bad = sorted(set(given) - set(defaults))
     if bad:
-        fail(f"{field}.{bad[0]}", given[bad[0]], f"not a parameter of this controller ({', '.join(defaults)})")
+        fail(
+            f"{field}.{bad[0]}", given[bad[0]], f"not a parameter of this controller ({', '.join(defaults)})"
+        )
     if len(defaults) > OWN_SIZE:
         raise RuntimeError(f"a controller may have at most {OWN_SIZE} own parameters")
     vals = [_gain(f"{field}.{k}", given.get(k, v)) for k, v in defaults.items()]

@@ -26,8 +26,6 @@ from cable_yaw.control.params import ControlParams, make_control_params
 from cable_yaw.control.state import make_ctrl_state
 from cable_yaw.io.runlog import compute_errors, write_json_atomic, write_run, yaml_dump
 from cable_yaw.params import PlantParams, StepParams, make_plant_params, make_step_params
-from cable_yaw.validate import fail as _fail
-from cable_yaw.validate import positive as _positive
 from cable_yaw.plant.state import hover_state
 from cable_yaw.scenario.disturbance import make_disturbance_params
 from cable_yaw.scenario.heading import make_heading_params
@@ -40,6 +38,8 @@ from cable_yaw.sim.closed_loop import (
     run_chunk,
 )
 from cable_yaw.sim.integrator import make_workspace
+from cable_yaw.validate import fail as _fail
+from cable_yaw.validate import positive as _positive
 
 CHUNK_SECONDS = 4.0  # simulated seconds per compiled call (progress and Ctrl-C granularity, ~10 ms)
 
