@@ -190,8 +190,8 @@ def _check_dispatched(ctrl: R.Option) -> None:
 
 def own_params(field: str, given: dict[str, Any], defaults: dict[str, float]) -> tuple:
     """A controller's own parameters as a float tuple in the order of ``defaults`` (name ->
-    default), padded with zeros to :data:`OWN_SIZE`, each a non-negative gain; a key not in ``defaults`` is refused (a misspelt gain
-    would be silently ignored)."""
+    default), padded with zeros to :data:`OWN_SIZE`, each a non-negative gain; a key not in
+    ``defaults`` is refused (a misspelt gain would be silently ignored)."""
     bad = sorted(set(given) - set(defaults))
     if bad:
         fail(
