@@ -1,2 +1,3 @@
-"""Controllers: the cooperative layer (§5-§7) on top of one of two attitude layers, DYGC (§8) or
-GC (§9), selected by ``controller.name``. Compiled kernels; no Hydra, files or terminal here."""
+"""Controllers: the cooperative layer (§5-§7) on top of one of the attitude layers, DYGC (§8),
+GC (§9) or the tilt-prioritized law, selected by ``controller.name`` (cable_yaw/registry.py).
+Compiled kernels; no Hydra, files or terminal here."""
