@@ -16,16 +16,14 @@ import math
 from cable_yaw._jit import jit
 from cable_yaw.control.dygc import dygc_moment
 from cable_yaw.control.gc import gc_moment
-from cable_yaw.control.params import (
-    ATT_INTEGRAL_TRAPEZOID,
-    CONTROLLER_DYGC,
-    CONTROLLER_GC,
-    CONTROLLER_TILT_PRIORITIZED,
-)
+from cable_yaw.control.params import ATT_INTEGRAL_TRAPEZOID, CONTROLLER_DYGC, CONTROLLER_GC
 from cable_yaw.control.tilt_prioritized import tilt_prioritized_moment
 from cable_yaw.geometry import col, dot, load3, load33, mat_at, row3, row9
 from cable_yaw.plant.actuators import allocate
 from cable_yaw.plant.state import quad_base
+from cable_yaw.registry import CONTROLLERS
+
+CONTROLLER_TILT_PRIORITIZED = CONTROLLERS.id("tilt_prioritized")
 
 # the controller ids this kernel has a branch for (make_control_params refuses any other)
 DISPATCHED_CONTROLLERS = (CONTROLLER_DYGC, CONTROLLER_GC, CONTROLLER_TILT_PRIORITIZED)

@@ -19,7 +19,6 @@ from cable_yaw.validate import choice, fail, positive
 # kernel ids (fixed integers of cable_yaw.registry, never positions in a list)
 CONTROLLER_DYGC = R.CONTROLLERS.id("dygc")
 CONTROLLER_GC = R.CONTROLLERS.id("gc")
-CONTROLLER_TILT_PRIORITIZED = R.CONTROLLERS.id("tilt_prioritized")
 PAYLOAD_GAINS_INERTIA_SCALED = R.PAYLOAD_ATT_GAINS.id("inertia_scaled")
 PAYLOAD_GAINS_MOMENT = R.PAYLOAD_ATT_GAINS.id("moment")
 PAYLOAD_GAINS_PER_AXIS = R.PAYLOAD_ATT_GAINS.id("per_axis")
