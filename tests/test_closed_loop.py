@@ -104,7 +104,9 @@ def test_short_slow_run_stays_bounded(controller):
     assert m["min_tension"] > 0.0
     heading = res.datasets["errors/quadrotor_heading"]
     t = res.datasets["time"]
-    assert np.degrees(heading[t > 5.0]).max() < 10.0  # the yaw-switch transient has settled
+    if controller != "tilt_prioritized":  # the law has no integral: a steady yaw offset, see
+        # tests/test_tilt_prioritized.py::test_without_an_integral_the_yaw_disturbance_leaves_its_offset
+        assert np.degrees(heading[t > 5.0]).max() < 10.0  # the yaw-switch transient has settled
 
 
 # every registered option of every choice field other than the controller (cable_yaw.registry),

@@ -198,3 +198,11 @@ def test_controller_files_hold_only_their_own_settings():
     assert shared == fields
     for name in R.CONTROLLERS.names:
         assert make_control_params is not None and compose([f"controller={name}"]).controller.name == name
+
+
+def test_configs_with_choice_enums_pickle_for_sweep_workers():
+    import pickle
+
+    cfg = compose(["controller=tilt_prioritized", "heading.mode=fixed", "controller.allocation=clip"])
+    back = pickle.loads(pickle.dumps(cfg))
+    assert back == cfg and back.controller.name is cf.ControllerName.tilt_prioritized

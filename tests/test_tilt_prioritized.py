@@ -158,3 +158,17 @@ def test_hover_and_a_short_slow_run_are_stable():
     assert res.status == "completed", res.status_reason
     assert max(res.metrics["quadrotor_tilt_rmse_deg"]) < 5.0
     assert max(res.metrics["payload_position_rmse"]) < 0.05
+
+
+def test_without_an_integral_the_yaw_disturbance_leaves_its_offset():
+    """The paper's law is PD with feed-forward: the constant part of the quadrotor yaw disturbance
+    (59), 0.036 N m, leaves a steady heading error Delta / (J_zz p_z) (6.9 deg; DYGC and GC
+    integrate it away). Without the disturbances the heading error is small."""
+    on = simulate(compose(["controller=tilt_prioritized", "traj=slow", "sim.t_end=10"]))
+    off = simulate(compose(["controller=tilt_prioritized", "traj=slow", "sim.t_end=10", "disturbance=none"]))
+    P = on.prepared.P
+    offset = np.degrees(0.036 / (P.J[0][2, 2] * GAINS[2]))
+    for res, lo, hi in ((on, 0.7 * offset, 1.15 * offset), (off, 0.0, 0.35 * offset)):
+        t = res.datasets["time"]
+        mean = np.degrees(res.datasets["errors/quadrotor_heading"][t > 5.0]).mean(0)
+        assert np.all((mean > lo) & (mean < hi)), (mean, offset)

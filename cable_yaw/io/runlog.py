@@ -18,6 +18,7 @@ Public API: :func:`write_run`, :func:`load_run` / :class:`RunLog`, :func:`comput
 
 from __future__ import annotations
 
+import enum
 import json
 import math
 import os
@@ -43,7 +44,14 @@ class RunLogError(ValueError):
 
 
 _YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when present: ~10x faster
-_YAML_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+class _YAML_DUMPER(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):  # noqa: N801
+    """The safe dumper, writing a config choice (an enum member, cable_yaw.registry) as its
+    plain name: the log's config stores strings."""
+
+
+_YAML_DUMPER.add_multi_representer(enum.Enum, lambda d, v: d.represent_str(str(v.value)))
 
 
 def yaml_load(text: str) -> Any:
