@@ -24,7 +24,7 @@ from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from cable_yaw.config import RunConfig, from_dict
+from cable_yaw.config import TRAJECTORY_SCHEMAS, RunConfig, TrajectoryBaseConfig, from_dict
 from cable_yaw.params import ParameterError
 
 CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
@@ -49,7 +49,20 @@ commands:
                          Hydra's own flags work too: --cfg job, --help, hydra.run.dir=DIR.
 """
 
-ConfigStore.instance().store(name="run_schema", node=RunConfig)
+
+def _store_schemas() -> None:
+    """The run schema, with ``traj`` typed by the trajectory base schema so that any registered
+    trajectory kind composes into it, and each kind's schema as ``traj/schema_KIND`` (what the
+    yamls of conf/traj/ start from)."""
+    cs = ConfigStore.instance()
+    schema = OmegaConf.structured(RunConfig)
+    schema.traj = OmegaConf.structured(TrajectoryBaseConfig)
+    cs.store(name="run_schema", node=schema)
+    for kind, cls in TRAJECTORY_SCHEMAS.items():
+        cs.store(group="traj", name=f"schema_{kind}", node=cls)
+
+
+_store_schemas()
 SWEEPER = "hydra_plugins.cable_yaw_sweeper.sweeper.CableYawSweeper"  # conf/config.yaml's hydra/sweeper
 EXIT_INTERRUPTED = 130  # the shell's convention for a run stopped by Ctrl-C (its log is still written)
 _statuses: list[str] = []  # statuses of the jobs this process ran

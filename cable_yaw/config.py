@@ -123,10 +123,26 @@ class ControllerConfig:
 
 
 @dataclass
-class TrajectoryConfig:
-    """Figure-eight (56)/(57) with the preparatory phase of §11.3."""
+class TrajectoryBaseConfig:
+    """What every trajectory config has: ``kind`` selects its schema and builder (the registry
+    :data:`TRAJECTORY_SCHEMAS`, and ``cable_yaw.scenario.trajectories`` for the builders);
+    ``name`` labels the run."""
 
-    name: str = "slow"  # label only: "slow" (56) | "fast" (57)
+    kind: str = "figure_eight"
+    name: str = "slow"
+
+    @staticmethod
+    def schema_for(data: Mapping[str, Any]) -> type:
+        """The schema dataclass of a plain trajectory mapping (by its ``kind``; for ``from_dict``)."""
+        return TRAJECTORY_SCHEMAS.get(data.get("kind", "figure_eight"), TrajectoryConfig)
+
+
+@dataclass
+class TrajectoryConfig(TrajectoryBaseConfig):
+    """Figure-eight (56)/(57) with the preparatory phase of §11.3 (``traj=slow|fast|fast_feasible``)."""
+
+    kind: str = "figure_eight"
+    name: str = "slow"  # label: "slow" (56) | "fast" (57) | "fast_feasible"
     period: float = 20.0  # T, s (20 slow, 10 fast)
     amplitude_x: float = 3.0  # A, m
     amplitude_y: float = 4.0  # B, m
@@ -136,6 +152,57 @@ class TrajectoryConfig:
     hover_time: float = 5.0  # s
     accel_time: float = 12.0  # T_a, s
     blend_time: float = 2.0  # T_b, s (smooth prep only)
+
+
+@dataclass
+class WaypointsConfig(TrajectoryBaseConfig):
+    """A path through points at given times (``traj=waypoints``): the interpolating septic spline
+    at rest (zero velocity, acceleration, jerk) at both ends, so the reference is C^3 (the jerk
+    the attitude feed-forward (58) needs is continuous); held at the last point after the last
+    time. Generic preparation before it: ascent to the first point, hover."""
+
+    kind: str = "waypoints"
+    name: str = "waypoints"
+    # inertial [x, y, z] m, e3 down (z = -altitude < 0); at least 2, one per time
+    points: Any = field(
+        default_factory=lambda: [
+            [0.0, 0.0, -1.0],
+            [2.0, 1.0, -1.5],
+            [0.0, 2.0, -1.0],
+            [-2.0, 1.0, -1.5],
+            [0.0, 0.0, -1.0],
+        ]
+    )
+    times: Any = field(default_factory=lambda: [0.0, 6.0, 12.0, 18.0, 24.0])  # t, s, strictly increasing
+    ascent_time: float = 5.0  # s
+    hover_time: float = 5.0  # s (t = times[0] at its end: the yaw switch)
+    yaw_mode: str = "fixed"  # payload yaw R0d: "fixed" (R_z(yaw)) | "velocity" (heading (58))
+    yaw: float = 0.0  # rad, for yaw_mode = fixed
+
+
+@dataclass
+class StepConfig(TrajectoryBaseConfig):
+    """Hover, then a smoothed step of the payload position (``traj=step``; for gain work): at
+    t = 0 the hover point moves by ``size`` along ``direction`` with the septic smoothstep S7
+    over ``rise_time`` (C^3). Generic preparation before it: ascent, hover."""
+
+    kind: str = "step"
+    name: str = "step"
+    position: Any = field(default_factory=lambda: [0.0, 0.0, -1.0])  # hover point, inertial m, z < 0
+    direction: Any = field(default_factory=lambda: [1.0, 0.0, 0.0])  # inertial, normalised
+    size: float = 0.5  # m (may be negative)
+    rise_time: float = 2.0  # s
+    ascent_time: float = 5.0  # s
+    hover_time: float = 10.0  # s (t = 0, the step and the yaw switch, at its end)
+    yaw_mode: str = "fixed"  # payload yaw R0d: "fixed" (R_z(yaw)) | "velocity" (heading (58))
+    yaw: float = 0.0  # rad, for yaw_mode = fixed
+
+
+TRAJECTORY_SCHEMAS: dict[str, type] = {
+    "figure_eight": TrajectoryConfig,
+    "waypoints": WaypointsConfig,
+    "step": StepConfig,
+}
 
 
 @dataclass
@@ -195,7 +262,7 @@ class RunConfig:
     plant: PlantConfig = field(default_factory=PlantConfig)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     gains: GainsConfig = field(default_factory=GainsConfig)
-    traj: TrajectoryConfig = field(default_factory=TrajectoryConfig)
+    traj: TrajectoryBaseConfig = field(default_factory=TrajectoryConfig)  # a TRAJECTORY_SCHEMAS class
     heading: HeadingConfig = field(default_factory=HeadingConfig)
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     sim: SimConfig = field(default_factory=SimConfig)
@@ -214,6 +281,8 @@ def from_dict(cls: type, data: Mapping[str, Any]) -> Any:
     ``OmegaConf.to_container(cfg, resolve=True)`` gives for a composed config): nested schemas
     recursively, fields absent from ``data`` at their defaults, and keys the schema does not have
     kept as attributes (as ``OmegaConf.to_object`` does)."""
+    if hasattr(cls, "schema_for"):  # a family of schemas (trajectories): pick the member
+        cls = cls.schema_for(data)
     nested = _nested_schemas(cls)
     names = {f.name for f in dataclasses.fields(cls)}
     obj = cls(**{k: from_dict(nested[k], v) if k in nested else v for k, v in data.items() if k in names})

@@ -28,7 +28,6 @@ from cable_yaw.geometry import (
     dot,
     hat,
     load3,
-    load33,
     log_so3,
     madd,
     matmul,
@@ -48,9 +47,9 @@ from cable_yaw.geometry import (
     vee_skew,
 )
 from cable_yaw.plant.dynamics import attachment_acceleration
-from cable_yaw.plant.state import V0, W0, X0, cable_base
+from cable_yaw.plant.state import SLOT_V0, SLOT_W0, cable_length, cable_state, payload_state
+from cable_yaw.reference import reference_row
 from cable_yaw.scenario.heading import heading_command
-from cable_yaw.scenario.trajectory import payload_attitude_reference, payload_reference
 
 
 @jit(inline="always")
@@ -81,8 +80,11 @@ def desired_attitude(u, b1d):
 
 
 @jit
-def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
+def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last, k):
     """One cooperative update at simulation time ``tau`` (s) from plant state ``y``.
+
+    ``TP`` is the :class:`~cable_yaw.reference.ReferenceTable` (``TP.tau0``: the yaw switch) and
+    ``k`` its row at ``tau``: x0d, v0d, a0d, R0d, Omega0d, Omega0d' of the trajectory (§11, (58)).
 
     ``dy_last`` (18 + 24n,) is the plant's derivative at the start of the last step: its
     xddot0 and Omegadot0 slots are the accelerations used with ``accel_source = oracle``.
@@ -90,14 +92,10 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
     """
     n = P.n
     first = CS.flags[0] == 0.0
-    x0 = load3(y, X0)
-    v0 = load3(y, V0)
-    R0 = load33(y, 6)
-    W0v = load3(y, W0)
+    x0, v0, R0, W0v = payload_state(y)
 
-    # references (§11)
-    x0d, v0d, a0d, _ = payload_reference(tau, TP)
-    R0d, W0d, W0d_dot = payload_attitude_reference(tau, TP)
+    # references (§11), evaluated by the trajectory before the loop
+    x0d, v0d, a0d, R0d, W0d, W0d_dot = reference_row(TP, k)
     store3(CS.x0d, 0, x0d)
     store3(CS.v0d, 0, v0d)
     store33(CS.R0d, 0, R0d)
@@ -110,7 +108,7 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
     sum_par = (0.0, 0.0, 0.0)  # sum of the parallel parts of the quad disturbance estimates
     sum_par_moment = (0.0, 0.0, 0.0)  # sum rho_i x R0^T (those), body
     for i in range(n):
-        q = load3(y, cable_base(i))
+        q = cable_state(y, i)[0]
         d = row3(CS.est_xi, i)
         dpar = scale(dot(q, d), q) if C.parallel_projected else d
         sum_par = add(sum_par, dpar)
@@ -137,13 +135,13 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
     sum_mu_moment = (0.0, 0.0, 0.0)
     for i in range(n):
         mu_d = _distributed(C.Pdag, rhs6, i, R0)
-        q = load3(y, cable_base(i))
+        q = cable_state(y, i)[0]
         mu = scale(dot(mu_d, q), q)  # (34)
         sum_mu = add(sum_mu, mu)
         sum_mu_moment = add(sum_mu_moment, cross(row3(P.rho, i), matTvec(R0, mu)))
     if C.accel_source == ACCEL_ORACLE:
-        acc0 = sub(load3(dy_last, V0), scale(P.g, E3))
-        Wdot0 = load3(dy_last, W0)
+        acc0 = sub(load3(dy_last, SLOT_V0), scale(P.g, E3))
+        Wdot0 = load3(dy_last, SLOT_W0)
     else:
         acc0 = scale(1.0 / P.m0, sum_mu)
         Wdot0 = matvec(P.J0inv, sub(sum_mu_moment, cross(W0v, matvec(P.J0, W0v))))
@@ -155,9 +153,7 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
     dt, tf = C.dt_coop, C.tau_f
 
     for i in range(n):
-        c = cable_base(i)
-        q = load3(y, c)
-        w = load3(y, c + 3)
+        q, w, _, _ = cable_state(y, i)
         m = P.m[i]
         rho = row3(P.rho, i)
         mu_d = _distributed(C.Pdag, rhs6, i, R0)
@@ -210,7 +206,7 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last):
 
         # §11.4 heading, (40)-(42) desired attitude
         if HP.viewpoint_from == 0:
-            xi = sub(add(x0, matvec(R0, rho)), scale(y[c + 6], q))  # (8)
+            xi = sub(add(x0, matvec(R0, rho)), scale(cable_length(y, i), q))  # (8)
         else:
             xi = sub(add(x0d, matvec(R0d, rho)), scale(P.l0, qd))
         b1d = heading_command(tau, TP.tau0, psi0d, xi, i, HP, row3(CS.b1d, i))

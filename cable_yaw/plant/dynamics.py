@@ -45,9 +45,23 @@ from cable_yaw.geometry import (
     sub,
     transpose,
 )
-from cable_yaw.params import MODEL_PAPER_RIGID_COUPLED
+from cable_yaw.params import MODEL_ELASTIC_EXACT, MODEL_PAPER_RIGID_COUPLED
 from cable_yaw.plant.actuators import rotor_wrench
-from cable_yaw.plant.state import V0, W0, X0, cable_base, quad_base, rotor_base
+from cable_yaw.plant.state import (
+    CABLE_L,
+    CABLE_LDOT,
+    CABLE_Q,
+    CABLE_W,
+    QUAD_R,
+    QUAD_W,
+    SLOT_R0,
+    SLOT_V0,
+    SLOT_W0,
+    SLOT_X0,
+    cable_base,
+    quad_base,
+    rotor_base,
+)
 
 
 @jit(inline="always")
@@ -72,7 +86,7 @@ def quad_force(y, n, i):
     """Rotor force on quad i from the actual rotor thrusts: u_i = -f_i R_i e3 (22), inertial, N."""
     r = rotor_base(n, i)
     f = y[r] + y[r + 1] + y[r + 2] + y[r + 3]
-    return scale(-f, col(load33(y, quad_base(n, i)), 2))
+    return scale(-f, col(load33(y, quad_base(n, i) + QUAD_R), 2))
 
 
 @jit
@@ -82,11 +96,11 @@ def _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy):
     for i in range(n):
         b = quad_base(n, i)
         r = rotor_base(n, i)
-        W = load3(y, b + 9)
+        W = load3(y, b + QUAD_W)
         J = mat_at(P.J, i)
         _, M = rotor_wrench(y[r], y[r + 1], y[r + 2], y[r + 3], P.lever, P.c_tau)
         tau = sub(add(M, (dist[i + 1, 3], dist[i + 1, 4], dist[i + 1, 5])), cross(W, matvec(J, W)))
-        store3(dy, b + 9, matvec(mat_at(P.Jinv, i), tau))
+        store3(dy, b + QUAD_W, matvec(mat_at(P.Jinv, i), tau))
         for j in range(4):
             dy[r + j] = (fcmd[i, j] - y[r + j]) / P.tau_m
 
@@ -97,38 +111,38 @@ def _cable_rates(y, P, dist, acc0, R0, W0v, Wdot0, dy, coriolis):
     n = P.n
     for i in range(n):
         c = cable_base(i)
-        q = load3(y, c)
-        w = load3(y, c + 3)
-        l = y[c + 6]
-        ld = y[c + 7]
+        q = load3(y, c + CABLE_Q)
+        w = load3(y, c + CABLE_W)
+        l = y[c + CABLE_L]
+        ld = y[c + CABLE_LDOT]
         rho = row3(P.rho, i)
         a = attachment_acceleration(acc0, R0, W0v, Wdot0, rho)
         F = add(quad_force(y, n, i), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
         T = cable_tension(l, ld, P.k, P.c, P.l0, P.unilateral)
         m = P.m[i]
         # (A5): l'' = q.a + l |w|^2 - (q.(u + Delta) + T)/m
-        dy[c + 6] = ld
-        dy[c + 7] = dot(q, a) + l * dot(w, w) - (dot(q, F) + T) / m
+        dy[c + CABLE_L] = ld
+        dy[c + CABLE_LDOT] = dot(q, a) + l * dot(w, w) - (dot(q, F) + T) / m
         # (A6): w' = (1/l) [q x a - 2 l' w - (1/m) q x (u + Delta)]   ((20) has no 2 l' w term)
         wd = sub(cross(q, a), scale(1.0 / m, cross(q, F)))
         if coriolis:
             wd = axpy(-2.0 * ld, w, wd)
-        store3(dy, c + 3, scale(1.0 / l, wd))
+        store3(dy, c + CABLE_W, scale(1.0 / l, wd))
 
 
 @jit
 def _payload_elastic(y, P, dist, tension):
     """(A3), (A4): payload accelerations under the spring tensions. Returns (acc0, Wdot0) with
     acc0 = xddot0 - g e3 (inertial) and Wdot0 (payload body)."""
-    R0 = load33(y, 6)
-    W0v = load3(y, W0)
+    R0 = load33(y, SLOT_R0)
+    W0v = load3(y, SLOT_W0)
     F = (dist[0, 0], dist[0, 1], dist[0, 2])
     Mb = (dist[0, 3], dist[0, 4], dist[0, 5])
     for i in range(P.n):
         c = cable_base(i)
-        T = cable_tension(y[c + 6], y[c + 7], P.k, P.c, P.l0, P.unilateral)
+        T = cable_tension(y[c + CABLE_L], y[c + CABLE_LDOT], P.k, P.c, P.l0, P.unilateral)
         tension[i] = T
-        fi = scale(-T, load3(y, c))  # cable force on the payload, inertial
+        fi = scale(-T, load3(y, c + CABLE_Q))  # cable force on the payload, inertial
         F = add(F, fi)
         Mb = add(Mb, cross(row3(P.rho, i), matTvec(R0, fi)))
     J0 = P.J0
@@ -145,8 +159,8 @@ def _payload_rigid_coupled(y, P, dist, tension):
     tension T_i = m q.a_i + m l |w|^2 - q.(u_i + Delta_xi) that the payload feels into ``tension``.
     """
     n = P.n
-    R0 = load33(y, 6)
-    W0v = load3(y, W0)
+    R0 = load33(y, SLOT_R0)
+    W0v = load3(y, SLOT_W0)
     J0 = P.J0
     A = (P.m0, 0.0, 0.0, 0.0, P.m0, 0.0, 0.0, 0.0, P.m0)
     B = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -155,8 +169,8 @@ def _payload_rigid_coupled(y, P, dist, tension):
     bR = sub((dist[0, 3], dist[0, 4], dist[0, 5]), cross(W0v, matvec(J0, W0v)))
     for i in range(n):
         c = cable_base(i)
-        q = load3(y, c)
-        w = load3(y, c + 3)
+        q = load3(y, c + CABLE_Q)
+        w = load3(y, c + CABLE_W)
         m = P.m[i]
         rho = row3(P.rho, i)
         s = cross(rho, matTvec(R0, q))
@@ -165,7 +179,7 @@ def _payload_rigid_coupled(y, P, dist, tension):
         C = madd(C, mscale(m, outer(s, s)))
         F = add(quad_force(y, n, i), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
         # r_i = q [q.(u + Delta) - m l |w|^2 - m q.R0 hat(W0)^2 rho]  (the bracket of (17))
-        ri = dot(q, F) - m * y[c + 6] * dot(w, w) - m * dot(q, matvec(R0, cross(W0v, cross(W0v, rho))))
+        ri = dot(q, F) - m * y[c + CABLE_L] * dot(w, w) - m * dot(q, matvec(R0, cross(W0v, cross(W0v, rho))))
         bx = axpy(ri, q, bx)
         bR = axpy(ri, s, bR)
     Ainv = inv33(A)
@@ -175,11 +189,11 @@ def _payload_rigid_coupled(y, P, dist, tension):
     acc0 = matvec(Ainv, sub(bx, matvec(B, Wdot0)))
     for i in range(n):
         c = cable_base(i)
-        q = load3(y, c)
-        w = load3(y, c + 3)
+        q = load3(y, c + CABLE_Q)
+        w = load3(y, c + CABLE_W)
         a = attachment_acceleration(acc0, R0, W0v, Wdot0, row3(P.rho, i))
         F = add(quad_force(y, n, i), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
-        tension[i] = P.m[i] * (dot(q, a) + y[c + 6] * dot(w, w)) - dot(q, F)
+        tension[i] = P.m[i] * (dot(q, a) + y[c + CABLE_L] * dot(w, w)) - dot(q, F)
     return acc0, Wdot0
 
 
@@ -187,25 +201,30 @@ def _payload_rigid_coupled(y, P, dist, tension):
 def rhs(y, P, fcmd, dist, dy, tension):
     """Plant vector field at state ``y`` (18 + 24n,) for held inputs ``fcmd`` (n, 4), ``dist``
     (n + 1, 6). Writes ``dy`` (vector parts; group slots zero) and ``tension`` (n,), N."""
-    R0 = load33(y, 6)
-    W0v = load3(y, W0)
+    R0 = load33(y, SLOT_R0)
+    W0v = load3(y, SLOT_W0)
+    # every model states its choices (no defaults): payload equations and the cable Coriolis term
     if P.model == MODEL_PAPER_RIGID_COUPLED:
-        acc0, Wdot0 = _payload_rigid_coupled(y, P, dist, tension)
+        acc0, Wdot0 = _payload_rigid_coupled(y, P, dist, tension)  # (B1)
+        coriolis = False  # (20) has no -2 l' omega term
+    elif P.model == MODEL_ELASTIC_EXACT:
+        acc0, Wdot0 = _payload_elastic(y, P, dist, tension)  # (A3), (A4)
+        coriolis = True  # (A6)
     else:
-        acc0, Wdot0 = _payload_elastic(y, P, dist, tension)
-    store3(dy, X0, load3(y, V0))
-    store3(dy, V0, axpy(P.g, E3, acc0))
-    for j in range(6, 15):
+        raise ValueError("rhs: unknown plant model id (not registered in plant/dynamics.py)")
+    store3(dy, SLOT_X0, load3(y, SLOT_V0))
+    store3(dy, SLOT_V0, axpy(P.g, E3, acc0))
+    for j in range(SLOT_R0, SLOT_R0 + 9):
         dy[j] = 0.0
-    store3(dy, W0, Wdot0)
-    _cable_rates(y, P, dist, acc0, R0, W0v, Wdot0, dy, P.model != MODEL_PAPER_RIGID_COUPLED)
+    store3(dy, SLOT_W0, Wdot0)
+    _cable_rates(y, P, dist, acc0, R0, W0v, Wdot0, dy, coriolis)
     for i in range(P.n):
         c = cable_base(i)
         for j in range(3):
-            dy[c + j] = 0.0
+            dy[c + CABLE_Q + j] = 0.0
         b = quad_base(P.n, i)
         for j in range(9):
-            dy[b + j] = 0.0
+            dy[b + QUAD_R + j] = 0.0
     _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy)
 
 
@@ -213,14 +232,14 @@ def rhs(y, P, fcmd, dist, dy, tension):
 def group_rates(y, n, dy):
     """Fill the group slots of ``dy`` with the embedded derivatives R' = R hat(Omega) (9) and
     q' = omega x q (13), for integrators that treat R and q as plain vectors."""
-    R0 = load33(y, 6)
-    W = load3(y, W0)
-    _store_R_hat(dy, 6, R0, W)
+    R0 = load33(y, SLOT_R0)
+    W = load3(y, SLOT_W0)
+    _store_R_hat(dy, SLOT_R0, R0, W)
     for i in range(n):
         c = cable_base(i)
-        store3(dy, c, cross(load3(y, c + 3), load3(y, c)))
+        store3(dy, c + CABLE_Q, cross(load3(y, c + CABLE_W), load3(y, c + CABLE_Q)))
         b = quad_base(n, i)
-        _store_R_hat(dy, b, load33(y, b), load3(y, b + 9))
+        _store_R_hat(dy, b + QUAD_R, load33(y, b + QUAD_R), load3(y, b + QUAD_W))
 
 
 @jit(inline="always")

@@ -25,13 +25,19 @@ from __future__ import annotations
 import numpy as np
 
 from cable_yaw._jit import jit
+from cable_yaw.geometry import load3, load33
 from cable_yaw.params import PlantParams
 
-X0, V0, R0, W0 = 0, 3, 6, 15
+# Slots (offsets into y). The payload's are absolute; a cable's and a quadrotor's are relative to
+# cable_base(i) and quad_base(n, i). Named SLOT_* so that they never shadow the values (x0, R0, ...).
+SLOT_X0, SLOT_V0, SLOT_R0, SLOT_W0 = 0, 3, 6, 15
 CABLE0 = 18
 CABLE_STRIDE = 8  # q (3), omega (3), l, ldot
+CABLE_Q, CABLE_W, CABLE_L, CABLE_LDOT = 0, 3, 6, 7
 QUAD_STRIDE = 12  # R (9), Omega (3)
+QUAD_R, QUAD_W = 0, 9
 ROTOR_STRIDE = 4
+R33 = 8  # entry (2, 2) of a row-major 3x3 slot: b3 . e3, the cosine of the tilt from level
 
 
 @jit(inline="always")
@@ -47,6 +53,38 @@ def quad_base(n, i):
 @jit(inline="always")
 def rotor_base(n, i):
     return CABLE0 + (CABLE_STRIDE + QUAD_STRIDE) * n + ROTOR_STRIDE * i
+
+
+@jit(inline="always")
+def payload_state(y):
+    """(x0, v0, R0, Omega0) of the state ``y``: inertial m, m/s; row-major 9-tuple body ->
+    inertial; payload body rad/s."""
+    return load3(y, SLOT_X0), load3(y, SLOT_V0), load33(y, SLOT_R0), load3(y, SLOT_W0)
+
+
+@jit(inline="always")
+def cable_state(y, i):
+    """(q_i, omega_i, l_i, ldot_i) of cable ``i``: inertial unit vector, rad/s; m, m/s."""
+    c = cable_base(i)
+    return load3(y, c + CABLE_Q), load3(y, c + CABLE_W), y[c + CABLE_L], y[c + CABLE_LDOT]
+
+
+@jit(inline="always")
+def cable_length(y, i):
+    """l_i (m) of cable ``i``."""
+    return y[cable_base(i) + CABLE_L]
+
+
+@jit(inline="always")
+def quad_attitude(y, n, i):
+    """R_i (row-major 9-tuple, body -> inertial) of quadrotor ``i`` of ``n``."""
+    return load33(y, quad_base(n, i) + QUAD_R)
+
+
+@jit(inline="always")
+def quad_rate(y, n, i):
+    """Omega_i (body, rad/s) of quadrotor ``i`` of ``n``."""
+    return load3(y, quad_base(n, i) + QUAD_W)
 
 
 def state_size(n: int) -> int:
@@ -68,16 +106,17 @@ class StateView:
             raise ValueError(f"state vector has shape {y.shape}, expected (..., {state_size(n)}) for n = {n}")
         self.y, self.n = y, n
         lead = y.shape[:-1]  # splitting the last axis is always a view, batch or not
-        self.x0 = y[..., X0 : X0 + 3]
-        self.v0 = y[..., V0 : V0 + 3]
-        self.R0 = y[..., R0 : R0 + 9].reshape(*lead, 3, 3)
-        self.Omega0 = y[..., W0 : W0 + 3]
+        self.x0 = y[..., SLOT_X0 : SLOT_X0 + 3]
+        self.v0 = y[..., SLOT_V0 : SLOT_V0 + 3]
+        self.R0 = y[..., SLOT_R0 : SLOT_R0 + 9].reshape(*lead, 3, 3)
+        self.Omega0 = y[..., SLOT_W0 : SLOT_W0 + 3]
         cab = y[..., CABLE0 : CABLE0 + CABLE_STRIDE * n].reshape(*lead, n, CABLE_STRIDE)
-        self.q, self.omega, self.l, self.ldot = cab[..., 0:3], cab[..., 3:6], cab[..., 6], cab[..., 7]
+        self.q, self.omega = cab[..., CABLE_Q : CABLE_Q + 3], cab[..., CABLE_W : CABLE_W + 3]
+        self.l, self.ldot = cab[..., CABLE_L], cab[..., CABLE_LDOT]
         b = quad_base.py_func(n, 0)  # the plain function: no numba dispatch from Python
         quad = y[..., b : b + QUAD_STRIDE * n].reshape(*lead, n, QUAD_STRIDE)
-        self.R = quad[..., 0:9].reshape(*lead, n, 3, 3)
-        self.Omega = quad[..., 9:12]
+        self.R = quad[..., QUAD_R : QUAD_R + 9].reshape(*lead, n, 3, 3)
+        self.Omega = quad[..., QUAD_W : QUAD_W + 3]
         b = rotor_base.py_func(n, 0)
         self.f = y[..., b : b + ROTOR_STRIDE * n].reshape(*lead, n, ROTOR_STRIDE)
 

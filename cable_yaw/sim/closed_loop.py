@@ -20,10 +20,19 @@ import numpy as np
 from cable_yaw._jit import jit
 from cable_yaw.control.attitude import attitude_update
 from cable_yaw.control.cooperative import cooperative_update
-from cable_yaw.geometry import add, cross, load3, load33, matvec, row3, scale, sub
+from cable_yaw.geometry import add, cross, matvec, row3, scale, sub
 from cable_yaw.plant.actuators import rotor_wrench
-from cable_yaw.plant.state import R0 as R0_SLOT
-from cable_yaw.plant.state import V0, W0, X0, cable_base, quad_base, rotor_base
+from cable_yaw.plant.state import (
+    QUAD_R,
+    QUAD_W,
+    R33,
+    SLOT_R0,
+    cable_length,
+    cable_state,
+    payload_state,
+    quad_base,
+    rotor_base,
+)
 from cable_yaw.scenario.disturbance import disturbance
 from cable_yaw.sim.integrator import step
 
@@ -117,7 +126,7 @@ def _log_sample(k, tau, y, P, CS, dist, LB):
     quadrotor positions and velocities (8) and rotor wrench (23) that follow from the state."""
     n = P.n
     LB.tau[k] = tau
-    x0, v0, R0, W0v = load3(y, X0), load3(y, V0), load33(y, R0_SLOT), load3(y, W0)
+    x0, v0, R0, W0v = payload_state(y)
     for j in range(3):
         LB.x0[k, j] = x0[j]
         LB.v0[k, j] = v0[j]
@@ -134,10 +143,9 @@ def _log_sample(k, tau, y, P, CS, dist, LB):
             LB.R0[k, j, c] = R0[3 * j + c]
             LB.R0d[k, j, c] = CS.R0d[3 * j + c]
     for i in range(n):
-        cb = cable_base(i)
         b = quad_base(n, i)
         r = rotor_base(n, i)
-        q, w, l, ld = load3(y, cb), load3(y, cb + 3), y[cb + 6], y[cb + 7]
+        q, w, l, ld = cable_state(y, i)
         rho = row3(P.rho, i)
         xq = sub(add(x0, matvec(R0, rho)), scale(l, q))  # (8)
         vq = sub(sub(add(v0, matvec(R0, cross(W0v, rho))), scale(ld, q)), scale(l, cross(w, q)))
@@ -148,7 +156,7 @@ def _log_sample(k, tau, y, P, CS, dist, LB):
             LB.qd[k, i, j] = CS.qd[i, j]
             LB.xq[k, i, j] = xq[j]
             LB.vq[k, i, j] = vq[j]
-            LB.Wq[k, i, j] = y[b + 9 + j]
+            LB.Wq[k, i, j] = y[b + QUAD_W + j]
             LB.u[k, i, j] = CS.u[i, j]
             LB.b1d[k, i, j] = CS.b1d[i, j]
             LB.moment[k, i, j] = M[j]
@@ -157,7 +165,7 @@ def _log_sample(k, tau, y, P, CS, dist, LB):
             LB.dist_Ri[k, i, j] = dist[1 + i, 3 + j]
             LB.est_xi[k, i, j] = CS.est_xi[i, j]
             for c in range(3):
-                LB.Rq[k, i, j, c] = y[b + 3 * j + c]
+                LB.Rq[k, i, j, c] = y[b + QUAD_R + 3 * j + c]
                 LB.Rd[k, i, j, c] = CS.Rd[i, 3 * j + c]
         for j in range(4):
             LB.rotor[k, i, j] = y[r + j]
@@ -176,12 +184,12 @@ def _diverged(y, P, lim, payload_error):
     if finite != 0.0:
         return 1
     for i in range(P.n):
-        if y[quad_base(P.n, i) + 8] < lim.cos_max_tilt:  # b3 . e3 = R[2, 2]
+        if y[quad_base(P.n, i) + QUAD_R + R33] < lim.cos_max_tilt:  # b3 . e3 = R[2, 2]
             return 2
-    if y[6 + 8] < lim.cos_max_tilt:
+    if y[SLOT_R0 + R33] < lim.cos_max_tilt:
         return 3
     for i in range(P.n):
-        l = y[cable_base(i) + 6]
+        l = cable_length(y, i)
         if l < lim.l_min or l > lim.l_max:
             return 4
     if payload_error > lim.max_payload_error:
@@ -189,27 +197,57 @@ def _diverged(y, P, lim, payload_error):
     return 0
 
 
+class RunModel(NamedTuple):
+    """The constant parameters of a run, one bundle for the loop: plant ``P``, integrator ``S``,
+    controller ``C``, reference table ``ref`` (:class:`~cable_yaw.reference.ReferenceTable`),
+    heading ``HP``, disturbances ``DP``, divergence ``lim`` and the log period ``log_every``
+    (plant steps per sample)."""
+
+    P: object
+    S: object
+    C: object
+    ref: object
+    HP: object
+    DP: object
+    lim: DivergenceLimits
+    log_every: int
+
+
+class RunData(NamedTuple):
+    """The mutable state of a run, written in place by the loop: plant state ``y`` (18 + 24n,),
+    controller state ``CS``, integrator workspace ``ws``, held disturbances ``dist`` (n + 1, 6)
+    and the log buffers ``LB``."""
+
+    y: np.ndarray
+    CS: object
+    ws: object
+    dist: np.ndarray
+    LB: LogBuffers
+
+
 @jit
-def run_chunk(s_begin, s_end, y, S, P, C, TP, HP, DP, CS, ws, dist, log_every, LB, n_log, lim):
-    """Advance the closed loop over plant steps [s_begin, s_end). Returns (next step, samples
-    logged so far, status RUNNING or DIVERGED, reason code)."""
-    h = S.h
+def run_chunk(s_begin, s_end, n_log, M, D):
+    """Advance the closed loop of :class:`RunModel` ``M`` on :class:`RunData` ``D`` over plant
+    steps [s_begin, s_end), ``n_log`` samples logged before. Returns (next step, samples logged
+    so far, status RUNNING or DIVERGED, reason code)."""
+    P, C, y, CS, LB = M.P, M.C, D.y, D.CS, D.LB
+    h = M.S.h
     for s in range(s_begin, s_end):
         tau = s * h
-        disturbance(tau, DP, P.n, dist)
+        disturbance(tau, M.DP, P.n, D.dist)
         if s % C.coop_every == 0:
-            cooperative_update(tau, y, P, C, TP, HP, CS, ws.k[0])
+            cooperative_update(tau, y, P, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
         if s % C.att_every == 0:
             attitude_update(y, P, C, CS)
-        logging = s % log_every == 0 and n_log < LB.tau.shape[0]
+        logging = s % M.log_every == 0 and n_log < LB.tau.shape[0]
         if logging:
-            _log_sample(n_log, tau, y, P, CS, dist, LB)
-        step(y, S, P, CS.rotor_cmd, dist, ws)
+            _log_sample(n_log, tau, y, P, CS, D.dist, LB)
+        step(y, M.S, P, CS.rotor_cmd, D.dist, D.ws)
         if logging:
             for i in range(P.n):
-                LB.T[n_log, i] = ws.tension[i]
+                LB.T[n_log, i] = D.ws.tension[i]
             n_log += 1
-        reason = _diverged(y, P, lim, CS.flags[2])
+        reason = _diverged(y, P, M.lim, CS.flags[2])
         if reason != 0:
             return s + 1, n_log, DIVERGED, reason
     return s_end, n_log, RUNNING, 0

@@ -37,7 +37,17 @@ from cable_yaw.geometry import (
 )
 from cable_yaw.params import METHOD_RK4_PROJECTED
 from cable_yaw.plant.dynamics import group_rates, rhs
-from cable_yaw.plant.state import R0, W0, cable_base, quad_base, state_size
+from cable_yaw.plant.state import (
+    CABLE_Q,
+    CABLE_W,
+    QUAD_R,
+    QUAD_W,
+    SLOT_R0,
+    SLOT_W0,
+    cable_base,
+    quad_base,
+    state_size,
+)
 
 
 class Workspace(NamedTuple):
@@ -63,25 +73,29 @@ def _group(n, g):
     """Slot of group element g in the state, slot of its rate, and whether it acts from the left.
     g = 0: payload R0; 1..n: cable directions q_i; n+1..2n: quadrotor attitudes R_i."""
     if g == 0:
-        return R0, W0, False
+        return SLOT_R0, SLOT_W0, False
     if g <= n:
         c = cable_base(g - 1)
-        return c, c + 3, True
+        return c + CABLE_Q, c + CABLE_W, True
     b = quad_base(n, g - 1 - n)
-    return b, b + 9, False
+    return b + QUAD_R, b + QUAD_W, False
 
 
 @jit
 def _move_groups(y, ys, theta, n):
     """ys group slots <- the group elements of y moved by the increments theta (G, 3):
     R0 and the quadrotor attitudes from the right, the cable directions from the left."""
-    store33(ys, R0, rotate_right(load33(y, R0), (theta[0, 0], theta[0, 1], theta[0, 2])))
+    store33(ys, SLOT_R0, rotate_right(load33(y, SLOT_R0), (theta[0, 0], theta[0, 1], theta[0, 2])))
     for i in range(n):
         c = cable_base(i)
-        store3(ys, c, rotate_left((theta[1 + i, 0], theta[1 + i, 1], theta[1 + i, 2]), load3(y, c)))
+        store3(
+            ys,
+            c + CABLE_Q,
+            rotate_left((theta[1 + i, 0], theta[1 + i, 1], theta[1 + i, 2]), load3(y, c + CABLE_Q)),
+        )
         b = quad_base(n, i)
         g = 1 + n + i
-        store33(ys, b, rotate_right(load33(y, b), (theta[g, 0], theta[g, 1], theta[g, 2])))
+        store33(ys, b + QUAD_R, rotate_right(load33(y, b + QUAD_R), (theta[g, 0], theta[g, 1], theta[g, 2])))
 
 
 @jit
@@ -99,8 +113,9 @@ def _stage_rates(ys, theta, n, kap):
 def _project_cable_rates(y, n):
     for i in range(n):
         c = cable_base(i)
-        q = load3(y, c)
-        store3(y, c + 3, axpy(-dot(q, load3(y, c + 3)), q, load3(y, c + 3)))
+        q = load3(y, c + CABLE_Q)
+        w = load3(y, c + CABLE_W)
+        store3(y, c + CABLE_W, axpy(-dot(q, w), q, w))
 
 
 @jit
@@ -157,13 +172,13 @@ def rk4_projected_step(y, h, P, fcmd, dist, ws):
     w = h / 6.0
     for j in range(N):
         y[j] += w * (k[0, j] + 2.0 * k[1, j] + 2.0 * k[2, j] + k[3, j])
-    store33(y, R0, orthonormalize(load33(y, R0)))
+    store33(y, SLOT_R0, orthonormalize(load33(y, SLOT_R0)))
     for i in range(n):
         c = cable_base(i)
-        q = load3(y, c)
-        store3(y, c, scale(1.0 / norm(q), q))
+        q = load3(y, c + CABLE_Q)
+        store3(y, c + CABLE_Q, scale(1.0 / norm(q), q))
         b = quad_base(n, i)
-        store33(y, b, orthonormalize(load33(y, b)))
+        store33(y, b + QUAD_R, orthonormalize(load33(y, b + QUAD_R)))
     _project_cable_rates(y, n)
 
 

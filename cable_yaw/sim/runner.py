@@ -29,11 +29,14 @@ from cable_yaw.params import PlantParams, StepParams, _fail, _positive, make_pla
 from cable_yaw.plant.state import hover_state
 from cable_yaw.scenario.disturbance import make_disturbance_params
 from cable_yaw.scenario.heading import make_heading_params
-from cable_yaw.scenario.trajectory import make_traj_params
+from cable_yaw.scenario.reference import build_reference_table, check_table_size
+from cable_yaw.scenario.trajectories import make_trajectory
 from cable_yaw.sim.closed_loop import (
     DIVERGED,
     REASONS,
     DivergenceLimits,
+    RunData,
+    RunModel,
     make_log_buffers,
     run_chunk,
 )
@@ -50,7 +53,7 @@ class Prepared:
     P: PlantParams
     S: StepParams
     C: ControlParams
-    TP: Any
+    TP: Any  # the trajectory: a cable_yaw.scenario.reference.Trajectory (tau0, reference, ...)
     HP: Any
     DP: Any
     limits: DivergenceLimits
@@ -79,7 +82,7 @@ def prepare(cfg: RunConfig) -> Prepared:
     P = make_plant_params(cfg.plant)
     S = make_step_params(cfg.sim.integrator)
     C = make_control_params(cfg.controller, cfg.gains, cfg.sim, P, S.h)
-    TP = make_traj_params(cfg.traj)
+    TP = make_trajectory(cfg.traj)
     HP = make_heading_params(cfg.heading, P.n)
     DP = make_disturbance_params(cfg.disturbance)
     t_end = _positive("sim.t_end", cfg.sim.t_end, "s after the yaw switch")
@@ -112,36 +115,33 @@ def prepare(cfg: RunConfig) -> Prepared:
             f"must be [t0, t1] with {-TP.tau0:g} <= t0 < t1 <= sim.t_end = {t_end:g}",
         )
     n_steps = int(round((TP.tau0 + t_end) / S.h))
+    check_table_size(n_steps, C.coop_every, cfg.sim.t_end, cfg.sim.cooperative_hz)
     return Prepared(cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window)
 
 
 def initial_state(pp: Prepared) -> np.ndarray:
-    """§11.6: the payload level at ground height below the start of the straight line, static
-    cable stretch, level quadrotors at hover thrust."""
-    x0 = np.asarray([pp.TP.x_s, pp.TP.B, 0.0])
-    return hover_state(pp.P, x0=x0)
+    """§11.6: the payload level at the trajectory's start position (on the ground; for the
+    figure-eight below the start of the straight line), static cable stretch, level quadrotors
+    at hover thrust."""
+    return hover_state(pp.P, x0=np.asarray(pp.TP.start_position(), dtype=float))
 
 
 def simulate(pp: Prepared, progress: Callable[[float, float], None] | None = None) -> RunResult:
     """Run the closed loop. ``progress(t_sim, t_total)`` is called between chunks (simulated
     seconds since tau = 0). Ctrl-C stops the run between chunks with status ``interrupted``."""
     P, S = pp.P, pp.S
-    y = initial_state(pp)
-    CS = make_ctrl_state(P.n)
-    ws = make_workspace(P.n)
-    dist = np.zeros((P.n + 1, 6))
+    ref = build_reference_table(pp.TP, S.h, pp.C.coop_every, pp.n_steps)
+    M = RunModel(P, S, pp.C, ref, pp.HP, pp.DP, pp.limits, pp.log_every)
     n_log_max = -(-pp.n_steps // pp.log_every)  # samples at the steps s % log_every == 0, s < n_steps
     LB = make_log_buffers(n_log_max, P.n)
+    D = RunData(initial_state(pp), make_ctrl_state(P.n), make_workspace(P.n), np.zeros((P.n + 1, 6)), LB)
     chunk = max(1, int(round(CHUNK_SECONDS / S.h)))
     s, n_log, status, reason = 0, 0, 0, 0
     interrupted = False
     t0 = time.perf_counter()
     try:  # Ctrl-C is seen when a compiled chunk returns; what was simulated is kept
         while s < pp.n_steps and status != DIVERGED:
-            s, n_log, status, reason = run_chunk(
-                s, min(s + chunk, pp.n_steps), y, S, P, pp.C, pp.TP, pp.HP, pp.DP, CS, ws, dist,
-                pp.log_every, LB, n_log, pp.limits,
-            )  # fmt: skip
+            s, n_log, status, reason = run_chunk(s, min(s + chunk, pp.n_steps), n_log, M, D)
             if progress is not None:
                 progress(s * S.h, pp.n_steps * S.h)
     except KeyboardInterrupt:

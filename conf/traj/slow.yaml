@@ -1,3 +1,7 @@
+defaults:
+  - schema_figure_eight
+  - _self_
+
 # (56): figure-eight, period 20 s.
 name: slow
 period: 20.0
