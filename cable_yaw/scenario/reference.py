@@ -91,8 +91,8 @@ class Trajectory:
 
 
 def yaw_matrices(psi: np.ndarray) -> np.ndarray:
-    """R_z(psi) for each angle of ``psi`` (K,) rad: (K, 3, 3), the columns of (58)'s R0d
-    (v_hat, e3 x v_hat, e3) written as in :func:`~cable_yaw.scenario.trajectory.payload_attitude_reference`."""
+    """R_z(psi) for each angle of ``psi`` (K,) rad: (K, 3, 3), (58)'s R0d = [v_hat, e3 x v_hat, e3]
+    (as :func:`~cable_yaw.scenario.trajectory.payload_attitude_reference` writes it)."""
     c, s = np.cos(psi), np.sin(psi)
     R = np.zeros((len(psi), 3, 3))
     R[:, 0, 0], R[:, 0, 1], R[:, 1, 0], R[:, 1, 1], R[:, 2, 2] = c, -s, s, c, 1.0
