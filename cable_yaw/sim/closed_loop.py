@@ -21,6 +21,7 @@ from cable_yaw._jit import jit
 from cable_yaw.control.attitude import attitude_update
 from cable_yaw.control.cooperative import cooperative_update
 from cable_yaw.geometry import add, cross, matvec, row3, scale, sub
+from cable_yaw.io.runlog import SCHEMA_BY_PATH
 from cable_yaw.plant.actuators import rotor_wrench
 from cable_yaw.plant.state import (
     QUAD_R,
@@ -54,70 +55,59 @@ class DivergenceLimits(NamedTuple):
     max_payload_error: float  # m
 
 
-class LogBuffers(NamedTuple):
-    """Preallocated log arrays, one per dataset of the log schema (N samples, n quadrotors), so
-    that a finished run's datasets are views of them. Frames: inertial unless marked body."""
+# The log layout, defined once: each LogBuffers field and the dataset of the log schema it fills
+# (cable_yaw.io.runlog.SCHEMA gives that dataset's shape pattern, units and frame). The buffer
+# tuple, the buffers' shapes and the runner's field map all derive from this table; _log_sample
+# (compiled, by field name) fills them. The /errors/ datasets are computed after the run.
+LOG_LAYOUT: tuple[tuple[str, str], ...] = (
+    ("tau", "tau"),
+    ("x0", "payload/position"),
+    ("v0", "payload/velocity"),
+    ("W0", "payload/angular_velocity"),
+    ("R0", "payload/attitude"),
+    ("x0d", "payload/position_desired"),
+    ("v0d", "payload/velocity_desired"),
+    ("R0d", "payload/attitude_desired"),
+    ("Fd", "payload/force_desired"),
+    ("Md", "payload/moment_desired"),
+    ("q", "cables/direction"),
+    ("w", "cables/angular_velocity"),
+    ("qd", "cables/direction_desired"),
+    ("l", "cables/length"),
+    ("ld", "cables/length_rate"),
+    ("T", "cables/tension"),  # applied at tau: filled in after the step's first stage
+    ("xq", "quadrotors/position"),
+    ("vq", "quadrotors/velocity"),
+    ("Rq", "quadrotors/attitude"),
+    ("Rd", "quadrotors/attitude_desired"),
+    ("Wq", "quadrotors/angular_velocity"),
+    ("u", "quadrotors/force_command"),
+    ("b1d", "quadrotors/heading_command"),
+    ("thrust", "quadrotors/thrust"),
+    ("moment", "quadrotors/moment"),  # produced by the actual rotor thrusts
+    ("M_cmd", "quadrotors/moment_command"),
+    ("rotor", "quadrotors/rotor_thrust"),
+    ("rotor_cmd", "quadrotors/rotor_thrust_command"),
+    ("dist_x0", "disturbances/payload_force"),
+    ("dist_R0", "disturbances/payload_moment"),
+    ("dist_xi", "disturbances/quadrotor_force"),
+    ("dist_Ri", "disturbances/quadrotor_moment"),
+    ("est_x0", "estimates/payload_force"),
+    ("est_R0", "estimates/payload_moment"),
+    ("est_xi", "estimates/quadrotor_force"),
+)
 
-    tau: np.ndarray  # (N,) s
-    x0: np.ndarray  # (N, 3)
-    v0: np.ndarray
-    W0: np.ndarray  # body
-    R0: np.ndarray  # (N, 3, 3)
-    x0d: np.ndarray
-    v0d: np.ndarray
-    R0d: np.ndarray  # (N, 3, 3)
-    Fd: np.ndarray
-    Md: np.ndarray  # body
-    q: np.ndarray  # (N, n, 3)
-    w: np.ndarray
-    qd: np.ndarray
-    l: np.ndarray  # (N, n)
-    ld: np.ndarray
-    T: np.ndarray  # tensions applied at tau (filled in after the step's first stage)
-    xq: np.ndarray  # (N, n, 3)
-    vq: np.ndarray
-    Rq: np.ndarray  # (N, n, 3, 3)
-    Rd: np.ndarray
-    Wq: np.ndarray  # body
-    u: np.ndarray
-    b1d: np.ndarray
-    thrust: np.ndarray  # (N, n)
-    moment: np.ndarray  # (N, n, 3) body, produced by the actual rotor thrusts
-    M_cmd: np.ndarray  # body
-    rotor: np.ndarray  # (N, n, 4)
-    rotor_cmd: np.ndarray
-    dist_x0: np.ndarray  # (N, 3)
-    dist_R0: np.ndarray  # body
-    dist_xi: np.ndarray  # (N, n, 3)
-    dist_Ri: np.ndarray  # body
-    est_x0: np.ndarray  # (N, 3)
-    est_R0: np.ndarray  # body
-    est_xi: np.ndarray  # (N, n, 3)
+#: Preallocated log arrays, one per entry of :data:`LOG_LAYOUT` (N samples, n quadrotors), so that
+#: a finished run's datasets are views of them.
+LogBuffers = NamedTuple("LogBuffers", [(f, np.ndarray) for f, _ in LOG_LAYOUT])
+
+#: log schema path -> LogBuffers field (what the runner assembles the datasets from)
+LOG_FIELDS: dict[str, str] = {path: f for f, path in LOG_LAYOUT if path != "tau"}
 
 
 def make_log_buffers(N: int, n: int) -> LogBuffers:
-    shapes = {
-        "tau": (N,), "R0": (N, 3, 3), "R0d": (N, 3, 3), "l": (N, n), "ld": (N, n), "T": (N, n),
-        "thrust": (N, n), "Rq": (N, n, 3, 3), "Rd": (N, n, 3, 3), "rotor": (N, n, 4), "rotor_cmd": (N, n, 4),
-    }  # fmt: skip
-    per_quad = {
-        "q",
-        "w",
-        "qd",
-        "xq",
-        "vq",
-        "Wq",
-        "u",
-        "b1d",
-        "moment",
-        "M_cmd",
-        "dist_xi",
-        "dist_Ri",
-        "est_xi",
-    }
-    return LogBuffers(
-        **{f: np.zeros(shapes.get(f, (N, n, 3) if f in per_quad else (N, 3))) for f in LogBuffers._fields}
-    )
+    """Zeroed buffers for N samples of n quadrotors, shaped as the log schema says."""
+    return LogBuffers(*(np.zeros(SCHEMA_BY_PATH[path].expected_shape(N, n)) for _, path in LOG_LAYOUT))
 
 
 @jit

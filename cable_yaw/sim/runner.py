@@ -33,6 +33,7 @@ from cable_yaw.scenario.reference import build_reference_table, check_table_size
 from cable_yaw.scenario.trajectories import make_trajectory
 from cable_yaw.sim.closed_loop import (
     DIVERGED,
+    LOG_FIELDS,
     REASONS,
     DivergenceLimits,
     RunData,
@@ -155,24 +156,6 @@ def simulate(pp: Prepared, progress: Callable[[float, float], None] | None = Non
         st, why = "completed", ""
     datasets = assemble_datasets(LB, n_log, pp)
     return RunResult(st, why, s * S.h - pp.TP.tau0, datasets, pp, wall)
-
-
-# log schema path -> LogBuffers field (the /errors/ datasets are computed from these)
-LOG_FIELDS = {
-    "payload/position": "x0", "payload/velocity": "v0", "payload/angular_velocity": "W0",
-    "payload/attitude": "R0", "payload/position_desired": "x0d", "payload/velocity_desired": "v0d",
-    "payload/attitude_desired": "R0d", "payload/force_desired": "Fd", "payload/moment_desired": "Md",
-    "cables/direction": "q", "cables/angular_velocity": "w", "cables/direction_desired": "qd",
-    "cables/length": "l", "cables/length_rate": "ld", "cables/tension": "T",
-    "quadrotors/position": "xq", "quadrotors/velocity": "vq", "quadrotors/attitude": "Rq",
-    "quadrotors/attitude_desired": "Rd", "quadrotors/angular_velocity": "Wq",
-    "quadrotors/force_command": "u", "quadrotors/heading_command": "b1d", "quadrotors/thrust": "thrust",
-    "quadrotors/moment": "moment", "quadrotors/moment_command": "M_cmd", "quadrotors/rotor_thrust": "rotor",
-    "quadrotors/rotor_thrust_command": "rotor_cmd", "disturbances/payload_force": "dist_x0",
-    "disturbances/payload_moment": "dist_R0", "disturbances/quadrotor_force": "dist_xi",
-    "disturbances/quadrotor_moment": "dist_Ri", "estimates/payload_force": "est_x0",
-    "estimates/payload_moment": "est_R0", "estimates/quadrotor_force": "est_xi",
-}  # fmt: skip
 
 
 def assemble_datasets(LB, N: int, pp: Prepared) -> dict[str, np.ndarray]:
