@@ -139,7 +139,8 @@ def test_ctrl_c_writes_what_was_simulated(tmp_path):
 @pytest.mark.parametrize(
     "overrides",
     [[], ["controller=gc", "traj=fast", "gains.ky=0.7"], ["+experiment=gain_robustness_small"],
-     ["eval.window=[1,2]", "plant.attachment_points=[[0,-1,0],[0,0,0],[0,1,0]]", "+extra=3"]],
+     ["eval.window=[1,2]", "plant.attachment_points=[[0,-1,0],[0,0,0],[0,1,0]]", "+extra=3"],
+     ["traj=waypoints", "traj.times=[0,5,10,15,20]"], ["traj=step", "traj.size=-1"]],
 )  # fmt: skip
 def test_run_config_conversion_equals_omegaconf(overrides):
     """cli.to_run_config builds the dataclasses from plain containers; it must give exactly what

@@ -1,7 +1,12 @@
 """The scenario (``equations.md`` §11): desired payload trajectory, heading commands, disturbances.
 
-* :mod:`~cable_yaw.scenario.trajectory`: preparatory phase (§11.3) and figure-eight (56)/(57),
-  analytic derivatives to the jerk, payload heading and attitude reference (58).
+* :mod:`~cable_yaw.scenario.reference`: the trajectory contract (:class:`Trajectory`), the
+  generic preparatory phase and the reference table the loop hands to the controller.
+* :mod:`~cable_yaw.scenario.trajectories`: the registry (``traj.kind``) -> :func:`make_trajectory`:
+  :mod:`~cable_yaw.scenario.figure_eight` (the kernels of :mod:`~cable_yaw.scenario.trajectory`:
+  preparatory phase (§11.3), figure-eight (56)/(57), heading (58)),
+  :mod:`~cable_yaw.scenario.waypoints` (septic spline through points) and
+  :mod:`~cable_yaw.scenario.step` (hover and step).
 * :mod:`~cable_yaw.scenario.heading`: quadrotor heading commands b1d,i (§11.4).
 * :mod:`~cable_yaw.scenario.disturbance`: the disturbances (59) (§11.5).
 
@@ -22,6 +27,8 @@ from cable_yaw.scenario.heading import (
     heading_command,
     make_heading_params,
 )
+from cable_yaw.scenario.reference import PreparedPath, Trajectory, build_reference_table
+from cable_yaw.scenario.trajectories import TRAJECTORIES, make_trajectory
 from cable_yaw.scenario.trajectory import (
     PREP_LITERAL,
     PREP_SMOOTH,
@@ -37,17 +44,22 @@ from cable_yaw.scenario.trajectory import (
 __all__ = [
     "PREP_LITERAL",
     "PREP_SMOOTH",
+    "TRAJECTORIES",
     "VIEWPOINT_FROM_ACTUAL",
     "VIEWPOINT_FROM_DESIRED",
     "DisturbanceParams",
     "HeadingParams",
+    "PreparedPath",
+    "Trajectory",
     "TrajParams",
+    "build_reference_table",
     "disturbance",
     "disturbance_np",
     "heading_command",
     "make_disturbance_params",
     "make_heading_params",
     "make_traj_params",
+    "make_trajectory",
     "payload_attitude_reference",
     "payload_heading",
     "payload_reference",
