@@ -41,6 +41,7 @@ def test_named_slots_and_accessors_match_the_state_view(n):
     for i in range(n):
         q, w, l, ld = st.cable_state(y, i)
         np.testing.assert_array_equal(q, v.q[i])
+        np.testing.assert_array_equal(st.cable_direction(y, i), v.q[i])
         np.testing.assert_array_equal(w, v.omega[i])
         assert (l, ld, st.cable_length(y, i)) == (v.l[i], v.ldot[i], v.l[i])
         np.testing.assert_array_equal(np.reshape(st.quad_attitude(y, n, i), (3, 3)), v.R[i])

@@ -47,7 +47,7 @@ from cable_yaw.geometry import (
     vee_skew,
 )
 from cable_yaw.plant.dynamics import attachment_acceleration
-from cable_yaw.plant.state import SLOT_V0, SLOT_W0, cable_length, cable_state, payload_state
+from cable_yaw.plant.state import SLOT_V0, SLOT_W0, cable_direction, cable_length, cable_state, payload_state
 from cable_yaw.reference import reference_row
 from cable_yaw.scenario.heading import heading_command
 
@@ -108,7 +108,7 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last, k):
     sum_par = (0.0, 0.0, 0.0)  # sum of the parallel parts of the quad disturbance estimates
     sum_par_moment = (0.0, 0.0, 0.0)  # sum rho_i x R0^T (those), body
     for i in range(n):
-        q = cable_state(y, i)[0]
+        q = cable_direction(y, i)
         d = row3(CS.est_xi, i)
         dpar = scale(dot(q, d), q) if C.parallel_projected else d
         sum_par = add(sum_par, dpar)
@@ -135,7 +135,7 @@ def cooperative_update(tau, y, P, C, TP, HP, CS, dy_last, k):
     sum_mu_moment = (0.0, 0.0, 0.0)
     for i in range(n):
         mu_d = _distributed(C.Pdag, rhs6, i, R0)
-        q = cable_state(y, i)[0]
+        q = cable_direction(y, i)
         mu = scale(dot(mu_d, q), q)  # (34)
         sum_mu = add(sum_mu, mu)
         sum_mu_moment = add(sum_mu_moment, cross(row3(P.rho, i), matTvec(R0, mu)))

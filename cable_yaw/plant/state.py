@@ -70,6 +70,12 @@ def cable_state(y, i):
 
 
 @jit(inline="always")
+def cable_direction(y, i):
+    """q_i (inertial unit vector, quadrotor -> attachment point) of cable ``i``."""
+    return load3(y, cable_base(i) + CABLE_Q)
+
+
+@jit(inline="always")
 def cable_length(y, i):
     """l_i (m) of cable ``i``."""
     return y[cable_base(i) + CABLE_L]

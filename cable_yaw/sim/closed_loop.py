@@ -2,13 +2,16 @@
 
 Per plant step k (tau_k = k h):
 1. the disturbances (59) at tau_k, held over the step;
-2. every ``coop_every`` steps the cooperative layer (§5-§7) from the state at tau_k;
+2. every ``coop_every`` steps the cooperative layer (§5-§7) from the state at tau_k and row
+   k / coop_every of the reference table (:mod:`cable_yaw.reference`, filled by the trajectory
+   before the loop);
 3. every ``att_every`` steps the attitude layer and the allocation (§8-§9) -> rotor commands;
 4. every ``log_every`` steps a log sample: the state at tau_k, the references and commands in
    force, the disturbances applied, and (after the step's first stage) the tensions at tau_k;
 5. one RKMK4 step of the plant with the rotor commands and disturbances held;
 6. the divergence checks on the new state.
-The loop runs in chunks so that the caller can show progress and catch Ctrl-C between them.
+The loop runs in chunks so that the caller can show progress and catch Ctrl-C between them. It
+takes two bundles: :class:`RunModel` (constant parameters) and :class:`RunData` (mutable state).
 """
 
 from __future__ import annotations
