@@ -2,13 +2,16 @@
 
 Per plant step k (tau_k = k h):
 1. the disturbances (59) at tau_k, held over the step;
-2. every ``coop_every`` steps the cooperative layer (§5-§7) from the state at tau_k;
+2. every ``coop_every`` steps the cooperative layer (§5-§7) from the state at tau_k and row
+   k / coop_every of the reference table (:mod:`cable_yaw.reference`, filled by the trajectory
+   before the loop);
 3. every ``att_every`` steps the attitude layer and the allocation (§8-§9) -> rotor commands;
 4. every ``log_every`` steps a log sample: the state at tau_k, the references and commands in
    force, the disturbances applied, and (after the step's first stage) the tensions at tau_k;
 5. one RKMK4 step of the plant with the rotor commands and disturbances held;
 6. the divergence checks on the new state.
-The loop runs in chunks so that the caller can show progress and catch Ctrl-C between them.
+The loop runs in chunks so that the caller can show progress and catch Ctrl-C between them. It
+takes two bundles: :class:`RunModel` (constant parameters) and :class:`RunData` (mutable state).
 """
 
 from __future__ import annotations
@@ -20,10 +23,20 @@ import numpy as np
 from cable_yaw._jit import jit
 from cable_yaw.control.attitude import attitude_update
 from cable_yaw.control.cooperative import cooperative_update
-from cable_yaw.geometry import add, cross, load3, load33, matvec, row3, scale, sub
+from cable_yaw.geometry import add, cross, matvec, row3, scale, sub
+from cable_yaw.io.runlog import SCHEMA_BY_PATH
 from cable_yaw.plant.actuators import rotor_wrench
-from cable_yaw.plant.state import R0 as R0_SLOT
-from cable_yaw.plant.state import V0, W0, X0, cable_base, quad_base, rotor_base
+from cable_yaw.plant.state import (
+    QUAD_R,
+    QUAD_W,
+    R33,
+    SLOT_R0,
+    cable_length,
+    cable_state,
+    payload_state,
+    quad_base,
+    rotor_base,
+)
 from cable_yaw.scenario.disturbance import disturbance
 from cable_yaw.sim.integrator import step
 
@@ -45,70 +58,59 @@ class DivergenceLimits(NamedTuple):
     max_payload_error: float  # m
 
 
-class LogBuffers(NamedTuple):
-    """Preallocated log arrays, one per dataset of the log schema (N samples, n quadrotors), so
-    that a finished run's datasets are views of them. Frames: inertial unless marked body."""
+# The log layout, defined once: each LogBuffers field and the dataset of the log schema it fills
+# (cable_yaw.io.runlog.SCHEMA gives that dataset's shape pattern, units and frame). The buffer
+# tuple, the buffers' shapes and the runner's field map all derive from this table; _log_sample
+# (compiled, by field name) fills them. The /errors/ datasets are computed after the run.
+LOG_LAYOUT: tuple[tuple[str, str], ...] = (
+    ("tau", "tau"),
+    ("x0", "payload/position"),
+    ("v0", "payload/velocity"),
+    ("W0", "payload/angular_velocity"),
+    ("R0", "payload/attitude"),
+    ("x0d", "payload/position_desired"),
+    ("v0d", "payload/velocity_desired"),
+    ("R0d", "payload/attitude_desired"),
+    ("Fd", "payload/force_desired"),
+    ("Md", "payload/moment_desired"),
+    ("q", "cables/direction"),
+    ("w", "cables/angular_velocity"),
+    ("qd", "cables/direction_desired"),
+    ("l", "cables/length"),
+    ("ld", "cables/length_rate"),
+    ("T", "cables/tension"),  # applied at tau: filled in after the step's first stage
+    ("xq", "quadrotors/position"),
+    ("vq", "quadrotors/velocity"),
+    ("Rq", "quadrotors/attitude"),
+    ("Rd", "quadrotors/attitude_desired"),
+    ("Wq", "quadrotors/angular_velocity"),
+    ("u", "quadrotors/force_command"),
+    ("b1d", "quadrotors/heading_command"),
+    ("thrust", "quadrotors/thrust"),
+    ("moment", "quadrotors/moment"),  # produced by the actual rotor thrusts
+    ("M_cmd", "quadrotors/moment_command"),
+    ("rotor", "quadrotors/rotor_thrust"),
+    ("rotor_cmd", "quadrotors/rotor_thrust_command"),
+    ("dist_x0", "disturbances/payload_force"),
+    ("dist_R0", "disturbances/payload_moment"),
+    ("dist_xi", "disturbances/quadrotor_force"),
+    ("dist_Ri", "disturbances/quadrotor_moment"),
+    ("est_x0", "estimates/payload_force"),
+    ("est_R0", "estimates/payload_moment"),
+    ("est_xi", "estimates/quadrotor_force"),
+)
 
-    tau: np.ndarray  # (N,) s
-    x0: np.ndarray  # (N, 3)
-    v0: np.ndarray
-    W0: np.ndarray  # body
-    R0: np.ndarray  # (N, 3, 3)
-    x0d: np.ndarray
-    v0d: np.ndarray
-    R0d: np.ndarray  # (N, 3, 3)
-    Fd: np.ndarray
-    Md: np.ndarray  # body
-    q: np.ndarray  # (N, n, 3)
-    w: np.ndarray
-    qd: np.ndarray
-    l: np.ndarray  # (N, n)
-    ld: np.ndarray
-    T: np.ndarray  # tensions applied at tau (filled in after the step's first stage)
-    xq: np.ndarray  # (N, n, 3)
-    vq: np.ndarray
-    Rq: np.ndarray  # (N, n, 3, 3)
-    Rd: np.ndarray
-    Wq: np.ndarray  # body
-    u: np.ndarray
-    b1d: np.ndarray
-    thrust: np.ndarray  # (N, n)
-    moment: np.ndarray  # (N, n, 3) body, produced by the actual rotor thrusts
-    M_cmd: np.ndarray  # body
-    rotor: np.ndarray  # (N, n, 4)
-    rotor_cmd: np.ndarray
-    dist_x0: np.ndarray  # (N, 3)
-    dist_R0: np.ndarray  # body
-    dist_xi: np.ndarray  # (N, n, 3)
-    dist_Ri: np.ndarray  # body
-    est_x0: np.ndarray  # (N, 3)
-    est_R0: np.ndarray  # body
-    est_xi: np.ndarray  # (N, n, 3)
+#: Preallocated log arrays, one per entry of :data:`LOG_LAYOUT` (N samples, n quadrotors), so that
+#: a finished run's datasets are views of them.
+LogBuffers = NamedTuple("LogBuffers", [(f, np.ndarray) for f, _ in LOG_LAYOUT])
+
+#: log schema path -> LogBuffers field (what the runner assembles the datasets from)
+LOG_FIELDS: dict[str, str] = {path: f for f, path in LOG_LAYOUT if path != "tau"}
 
 
 def make_log_buffers(N: int, n: int) -> LogBuffers:
-    shapes = {
-        "tau": (N,), "R0": (N, 3, 3), "R0d": (N, 3, 3), "l": (N, n), "ld": (N, n), "T": (N, n),
-        "thrust": (N, n), "Rq": (N, n, 3, 3), "Rd": (N, n, 3, 3), "rotor": (N, n, 4), "rotor_cmd": (N, n, 4),
-    }  # fmt: skip
-    per_quad = {
-        "q",
-        "w",
-        "qd",
-        "xq",
-        "vq",
-        "Wq",
-        "u",
-        "b1d",
-        "moment",
-        "M_cmd",
-        "dist_xi",
-        "dist_Ri",
-        "est_xi",
-    }
-    return LogBuffers(
-        **{f: np.zeros(shapes.get(f, (N, n, 3) if f in per_quad else (N, 3))) for f in LogBuffers._fields}
-    )
+    """Zeroed buffers for N samples of n quadrotors, shaped as the log schema says."""
+    return LogBuffers(*(np.zeros(SCHEMA_BY_PATH[path].expected_shape(N, n)) for _, path in LOG_LAYOUT))
 
 
 @jit
@@ -117,7 +119,7 @@ def _log_sample(k, tau, y, P, CS, dist, LB):
     quadrotor positions and velocities (8) and rotor wrench (23) that follow from the state."""
     n = P.n
     LB.tau[k] = tau
-    x0, v0, R0, W0v = load3(y, X0), load3(y, V0), load33(y, R0_SLOT), load3(y, W0)
+    x0, v0, R0, W0v = payload_state(y)
     for j in range(3):
         LB.x0[k, j] = x0[j]
         LB.v0[k, j] = v0[j]
@@ -134,10 +136,9 @@ def _log_sample(k, tau, y, P, CS, dist, LB):
             LB.R0[k, j, c] = R0[3 * j + c]
             LB.R0d[k, j, c] = CS.R0d[3 * j + c]
     for i in range(n):
-        cb = cable_base(i)
         b = quad_base(n, i)
         r = rotor_base(n, i)
-        q, w, l, ld = load3(y, cb), load3(y, cb + 3), y[cb + 6], y[cb + 7]
+        q, w, l, ld = cable_state(y, i)
         rho = row3(P.rho, i)
         xq = sub(add(x0, matvec(R0, rho)), scale(l, q))  # (8)
         vq = sub(sub(add(v0, matvec(R0, cross(W0v, rho))), scale(ld, q)), scale(l, cross(w, q)))
@@ -148,7 +149,7 @@ def _log_sample(k, tau, y, P, CS, dist, LB):
             LB.qd[k, i, j] = CS.qd[i, j]
             LB.xq[k, i, j] = xq[j]
             LB.vq[k, i, j] = vq[j]
-            LB.Wq[k, i, j] = y[b + 9 + j]
+            LB.Wq[k, i, j] = y[b + QUAD_W + j]
             LB.u[k, i, j] = CS.u[i, j]
             LB.b1d[k, i, j] = CS.b1d[i, j]
             LB.moment[k, i, j] = M[j]
@@ -157,7 +158,7 @@ def _log_sample(k, tau, y, P, CS, dist, LB):
             LB.dist_Ri[k, i, j] = dist[1 + i, 3 + j]
             LB.est_xi[k, i, j] = CS.est_xi[i, j]
             for c in range(3):
-                LB.Rq[k, i, j, c] = y[b + 3 * j + c]
+                LB.Rq[k, i, j, c] = y[b + QUAD_R + 3 * j + c]
                 LB.Rd[k, i, j, c] = CS.Rd[i, 3 * j + c]
         for j in range(4):
             LB.rotor[k, i, j] = y[r + j]
@@ -176,12 +177,12 @@ def _diverged(y, P, lim, payload_error):
     if finite != 0.0:
         return 1
     for i in range(P.n):
-        if y[quad_base(P.n, i) + 8] < lim.cos_max_tilt:  # b3 . e3 = R[2, 2]
+        if y[quad_base(P.n, i) + QUAD_R + R33] < lim.cos_max_tilt:  # b3 . e3 = R[2, 2]
             return 2
-    if y[6 + 8] < lim.cos_max_tilt:
+    if y[SLOT_R0 + R33] < lim.cos_max_tilt:
         return 3
     for i in range(P.n):
-        l = y[cable_base(i) + 6]
+        l = cable_length(y, i)
         if l < lim.l_min or l > lim.l_max:
             return 4
     if payload_error > lim.max_payload_error:
@@ -189,27 +190,57 @@ def _diverged(y, P, lim, payload_error):
     return 0
 
 
+class RunModel(NamedTuple):
+    """The constant parameters of a run, one bundle for the loop: plant ``P``, integrator ``S``,
+    controller ``C``, reference table ``ref`` (:class:`~cable_yaw.reference.ReferenceTable`),
+    heading ``HP``, disturbances ``DP``, divergence ``lim`` and the log period ``log_every``
+    (plant steps per sample)."""
+
+    P: object
+    S: object
+    C: object
+    ref: object
+    HP: object
+    DP: object
+    lim: DivergenceLimits
+    log_every: int
+
+
+class RunData(NamedTuple):
+    """The mutable state of a run, written in place by the loop: plant state ``y`` (18 + 24n,),
+    controller state ``CS``, integrator workspace ``ws``, held disturbances ``dist`` (n + 1, 6)
+    and the log buffers ``LB``."""
+
+    y: np.ndarray
+    CS: object
+    ws: object
+    dist: np.ndarray
+    LB: LogBuffers
+
+
 @jit
-def run_chunk(s_begin, s_end, y, S, P, C, TP, HP, DP, CS, ws, dist, log_every, LB, n_log, lim):
-    """Advance the closed loop over plant steps [s_begin, s_end). Returns (next step, samples
-    logged so far, status RUNNING or DIVERGED, reason code)."""
-    h = S.h
+def run_chunk(s_begin, s_end, n_log, M, D):
+    """Advance the closed loop of :class:`RunModel` ``M`` on :class:`RunData` ``D`` over plant
+    steps [s_begin, s_end), ``n_log`` samples logged before. Returns (next step, samples logged
+    so far, status RUNNING or DIVERGED, reason code)."""
+    P, C, y, CS, LB = M.P, M.C, D.y, D.CS, D.LB
+    h = M.S.h
     for s in range(s_begin, s_end):
         tau = s * h
-        disturbance(tau, DP, P.n, dist)
+        disturbance(tau, M.DP, P.n, D.dist)
         if s % C.coop_every == 0:
-            cooperative_update(tau, y, P, C, TP, HP, CS, ws.k[0])
+            cooperative_update(tau, y, P, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
         if s % C.att_every == 0:
             attitude_update(y, P, C, CS)
-        logging = s % log_every == 0 and n_log < LB.tau.shape[0]
+        logging = s % M.log_every == 0 and n_log < LB.tau.shape[0]
         if logging:
-            _log_sample(n_log, tau, y, P, CS, dist, LB)
-        step(y, S, P, CS.rotor_cmd, dist, ws)
+            _log_sample(n_log, tau, y, P, CS, D.dist, LB)
+        step(y, M.S, P, CS.rotor_cmd, D.dist, D.ws)
         if logging:
             for i in range(P.n):
-                LB.T[n_log, i] = ws.tension[i]
+                LB.T[n_log, i] = D.ws.tension[i]
             n_log += 1
-        reason = _diverged(y, P, lim, CS.flags[2])
+        reason = _diverged(y, P, M.lim, CS.flags[2])
         if reason != 0:
             return s + 1, n_log, DIVERGED, reason
     return s_end, n_log, RUNNING, 0
