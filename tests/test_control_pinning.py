@@ -46,6 +46,17 @@ from cable_yaw.geometry import log_so3
 from cable_yaw.params import load_distribution_matrix
 from cable_yaw.plant.actuators import allocate
 from cable_yaw.plant.state import StateView, state_size
+from cable_yaw.reference import (
+    REF_A,
+    REF_COLS,
+    REF_COS,
+    REF_PSIDDOT,
+    REF_PSIDOT,
+    REF_SIN,
+    REF_V,
+    REF_X,
+    ReferenceTable,
+)
 from cable_yaw.scenario.trajectory import payload_attitude_reference, payload_reference
 from cable_yaw.sim.runner import prepare
 from tests.helpers import random_state
@@ -77,10 +88,18 @@ def _payload_reference(tau, TP) -> dict:
 
 
 def _run_cooperative(tau, y, pp, CS, dy_last, pref) -> float:
-    """One cooperative update; ``pref`` is the payload reference at tau (today the kernel evaluates
-    it itself from tau and pp.TP; later it receives ``pref``)."""
-    del pref
-    return cooperative_update(tau, y, pp.P, pp.C, pp.TP, pp.HP, CS, dy_last)
+    """One cooperative update; ``pref`` (the payload reference at tau) reaches the kernel as the
+    one row of a :class:`ReferenceTable` (heading form of (58): R0d = R_z(psi))."""
+    row = np.zeros(REF_COLS)
+    row[REF_X : REF_X + 3], row[REF_V : REF_V + 3], row[REF_A : REF_A + 3] = (
+        pref["x0d"],
+        pref["v0d"],
+        pref["a0d"],
+    )
+    row[REF_COS], row[REF_SIN] = pref["R0d"][0, 0], pref["R0d"][1, 0]
+    row[REF_PSIDOT], row[REF_PSIDDOT] = pref["W0d"][2], pref["W0d_dot"][2]
+    table = ReferenceTable(pp.TP.tau0, row[None, :])
+    return cooperative_update(tau, y, pp.P, pp.C, table, pp.HP, CS, dy_last, 0)
 
 
 def _run_attitude(y, pp, CS) -> None:
@@ -155,7 +174,7 @@ def kernels():
     CS = make_ctrl_state(n)
     CS.u[:] = -pp.P.g * np.asarray(pp.P.m)[:, None] * np.array([0.0, 0.0, 1.0])
     tau = pp.TP.tau0
-    _run_cooperative(tau, y, pp, CS, np.zeros(state_size(n)), _payload_reference(tau, pp.TP))
+    _run_cooperative(tau, y, pp, CS, np.zeros(state_size(n)), _payload_reference(tau, pp.TP.TP))
     _run_attitude(y, pp, CS)
     x = _attitude_inputs(rng)
     _run_gc(x["R"], x["W"], x["J"], x["Rd"], x["Wd"], x["Wd_dot"], x["eI"], pp.C)
@@ -293,7 +312,7 @@ def _cooperative_case(rng, controller=None, heading=None, first=None, when=None,
     :func:`test_log_map_of_the_rate_differentiator` (the kernel's series is not exact there).
     Returns (kernel outputs, reference outputs, case info)."""
     pp, gains = _random_run(rng, controller, heading)
-    P, TP, C = pp.P, pp.TP, pp.C
+    P, TP, C = pp.P, pp.TP.TP, pp.C  # TP: the figure-eight's TrajParams
     n = P.n
     first = bool(rng.random() < 0.15) if first is None else first
     when = ["before", "after", "switch"][int(rng.integers(3))] if when is None else when
