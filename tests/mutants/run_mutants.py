@@ -87,8 +87,8 @@ MUTANTS = [
     Mutant(
         "att_no_antiwindup_Q26",
         C + "attitude.py",
-        "if not (C.yaw_antiwindup and yaw_saturated):",
-        "if not C.yaw_antiwindup:",
+        "hold_yaw = C.yaw_antiwindup and yaw_saturated",
+        "hold_yaw = C.yaw_antiwindup",
     ),
     Mutant(
         "att_integral_wrong_rate",
@@ -172,8 +172,8 @@ MUTANTS = [
     Mutant(
         "oracle_without_gravity_36",
         C + "cooperative.py",
-        "acc0 = sub(load3(dy_last, V0), scale(P.g, E3))",
-        "acc0 = load3(dy_last, V0)",
+        "acc0 = sub(load3(dy_last, SLOT_V0), scale(P.g, E3))",
+        "acc0 = load3(dy_last, SLOT_V0)",
     ),
     # (37)-(38)
     Mutant(
@@ -229,7 +229,10 @@ MUTANTS = [
     ),
     Mutant("Rd_b2_order_42", C + "cooperative.py", "b2c = cross(b3d, b1c)", "b2c = cross(b1c, b3d)"),
     Mutant(
-        "viewpoint_uses_l0_8", C + "cooperative.py", "scale(y[c + 6], q))  # (8)", "scale(P.l0, q))  # (8)"
+        "viewpoint_uses_l0_8",
+        C + "cooperative.py",
+        "scale(cable_length(y, i), q))  # (8)",
+        "scale(P.l0, q))  # (8)",
     ),
     # §8.1 attitude feed-forwards
     Mutant(
@@ -257,7 +260,7 @@ MUTANTS = [
     Mutant(
         "est_x0_scaling_Q9",
         C + "params.py",
-        "hx0=hx0 / P.m0 if scaling == 0 else hx0 * P.m0",
+        'hx0=hx0 / P.m0 if scaling == R.ESTIMATOR_X0_SCALING.id("over_m0") else hx0 * P.m0',
         "hx0=hx0 / P.m0",
     ),
     Mutant(
