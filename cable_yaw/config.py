@@ -2,7 +2,7 @@
 
 These are the structured-config schemas the Hydra CLI registers, and they are also what the core
 library takes directly: nothing here imports Hydra. Defaults are the paper's Table 3
-(``equations.md`` §12) and the recommended readings of §15/§16; every field that is a reading
+(``docs/MODEL.md`` §12) and the recommended readings of §15/§16; every field that is a reading
 rather than the paper's literal text says so in its comment.
 """
 
@@ -84,7 +84,7 @@ class IntegratorConfig:
 
 
 # --------------------------------------------------------------------------------------------
-# Closed loop: controller, gains, scenario, run (equations.md §5-§13; options of §15/§16)
+# Closed loop: controller, gains, scenario, run (docs/MODEL.md §5-§13; options of §15/§16)
 # --------------------------------------------------------------------------------------------
 
 CONTROLLERS = R.CONTROLLERS.names
@@ -103,7 +103,7 @@ VIEWPOINT_FROM = R.VIEWPOINT_FROM.names
 
 @dataclass
 class GainsConfig:
-    """Table 4 (equations.md §12b). Names follow the paper: k_x0 -> kx0, k_xdot0 -> kv0, ..."""
+    """Table 4 (docs/MODEL.md §12b). Names follow the paper: k_x0 -> kx0, k_xdot0 -> kv0, ..."""
 
     kx0: float = 15.0  # (26), 1/s^2
     kv0: float = 8.0  # (26), 1/s

@@ -8,7 +8,7 @@ Two flavours of the same math live here, and nowhere else:
   ``load33``/``store33`` to move them in and out of flat arrays.
 * Plain numpy functions (suffix ``_np``) for set-up code, analysis and tests.
 
-Conventions (``equations.md`` §1): ``hat(a) @ b == a x b``; ``vee(hat(a)) == a``; a rotation
+Conventions (``docs/MODEL.md`` §1): ``hat(a) @ b == a x b``; ``vee(hat(a)) == a``; a rotation
 ``R`` maps body to inertial coordinates; ``exp`` is Rodrigues' formula (K1).
 """
 

@@ -1,4 +1,4 @@
-"""The reference contract between a trajectory and the controller (``equations.md`` §11.1-§11.3, (58)).
+"""The reference contract between a trajectory and the controller (``docs/MODEL.md`` §11.1-§11.3, (58)).
 
 A trajectory (any object of :class:`cable_yaw.scenario.reference.Trajectory`, Python or compiled)
 fills a :class:`ReferenceTable` before the closed loop starts: one row per cooperative update, at

@@ -1,6 +1,6 @@
 # cable-yaw run configuration. The schema (types, defaults, comments) is cable_yaw/config.py;
 # these files select the options. Defaults that are readings of the paper rather than its
-# literal text are marked "READING" (see equations.md §15/§16 and docs/REPRODUCTION.md).
+# literal text are marked "READING" (see docs/MODEL.md §15/§16 and docs/REPRODUCTION.md).
 defaults:
   - run_schema
   - plant: elastic_exact

@@ -1,4 +1,4 @@
-"""One-factor-at-a-time study of the readings of equations.md §15: which variant reproduces which
+"""One-factor-at-a-time study of the readings of docs/MODEL.md §15: which variant reproduces which
 of the paper's findings. Each variant changes one field from the default configuration; every
 variant runs GC and DYGC on the slow path and on the fast path at T = 12 s (150 s after the yaw
 switch). Runs are reused like the tables' (same folder rule).

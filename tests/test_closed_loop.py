@@ -82,7 +82,7 @@ def _settled_vertical_estimate(run):
 
 def test_prediction_with_the_estimates_removes_the_vertical_bias(hover_runs):
     """accel_source=pred_dist adds the disturbance estimates to the a_i prediction (36) (the
-    option equations.md §5.3 offers): the quadrotors' share of the estimated correction no
+    option docs/MODEL.md §5.3 offers): the quadrotors' share of the estimated correction no
     longer enters u_par a second time, so the settled vertical estimate is near the truth,
     where A-pred settles at truth / (1 + sum m_i / m0)."""
     est_pred, true = _settled_vertical_estimate(hover_runs["pred"])
@@ -190,7 +190,7 @@ def test_log_is_complete_and_reproduces_its_metrics(tmp_path):
 
 
 def test_fast_scenario_diverges_and_is_recorded(tmp_path):
-    """(57) as printed diverges in lap 1 with the default readings (equations.md §16): the run
+    """(57) as printed diverges in lap 1 with the default readings (docs/MODEL.md §16): the run
     stops, and its log and metrics say so with the reason and the time."""
     res = run(prepare(compose(["traj=fast"])), tmp_path, show=False)
     assert res.status == "diverged" and res.status_reason

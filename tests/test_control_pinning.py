@@ -2,7 +2,7 @@
 
 Random states, gains, plants (n = 3..5, full inertia matrices, random attachment points) and
 controller readings, drawn from a seeded numpy Generator; each compiled kernel is compared with the
-transcription of its equation in ``equations.md``. Any one-term change of a law moves its output by
+transcription of its equation in ``docs/MODEL.md``. Any one-term change of a law moves its output by
 the size of that term, which on random states is many orders of magnitude above the tolerance.
 
 Tolerance: |kernel - reference| <= RTOL * max|reference| per output, RTOL = 1e-12. The kernels are

@@ -1,4 +1,4 @@
-"""The scenario of equations.md §11: trajectory (56)/(57) with the preparatory phase, payload
+"""The scenario of docs/MODEL.md §11: trajectory (56)/(57) with the preparatory phase, payload
 heading (58), quadrotor heading commands, disturbances (59), and their parameter validation."""
 
 from __future__ import annotations

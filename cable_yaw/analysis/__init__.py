@@ -1,4 +1,4 @@
-"""Analysis of logged runs: the metrics of ``equations.md`` §13."""
+"""Analysis of logged runs: the metrics of ``docs/MODEL.md`` §13."""
 
 from cable_yaw.analysis.metrics import compute_errors, compute_metrics
 

@@ -1,4 +1,4 @@
-"""Run metrics (``equations.md`` §13) computed from the logged arrays only.
+"""Run metrics (``docs/MODEL.md`` §13) computed from the logged arrays only.
 
 :func:`compute_metrics` takes a :class:`~cable_yaw.io.runlog.RunLog` (``load_run("run.h5")``) or
 the dict of arrays given to :func:`~cable_yaw.io.runlog.write_run` together with its root

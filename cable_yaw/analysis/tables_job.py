@@ -1,7 +1,7 @@
 """`cable-yaw tables`: run (or reuse) the runs behind Tables 5 and 6 and print and write them.
 
 Every comparison names its allocation reading, because that choice decided the GC/DYGC ordering
-in a prototype (equations.md §16): the working reading (yaw-last allocation with conditional yaw
+in a prototype (docs/MODEL.md §16): the working reading (yaw-last allocation with conditional yaw
 anti-windup) and the paper's literal one (per-rotor clipping, no anti-windup) are both run.
 """
 
@@ -29,7 +29,7 @@ READINGS = {
     "literal": ["controller.allocation=clip", "controller.yaw_antiwindup=none"],
 }
 READING_NOTES = {
-    "working": "Allocation reading: yaw-last with conditional yaw anti-windup (equations.md §16, a reading; "
+    "working": "Allocation reading: yaw-last with conditional yaw anti-windup (docs/MODEL.md §16, a reading; "
     "the paper's text: per-rotor clipping).",
     "literal": "Allocation reading: the paper's literal per-rotor clipping, no anti-windup.",
 }

@@ -1,4 +1,4 @@
-"""Cooperative layer (``equations.md`` §5-§7): payload force and moment, minimum-norm load
+"""Cooperative layer (``docs/MODEL.md`` §5-§7): payload force and moment, minimum-norm load
 distribution, cable tension and direction inputs, desired quadrotor attitudes, estimators.
 
 Runs at the cooperative rate (100 Hz). Reads the plant state y and the references, writes the

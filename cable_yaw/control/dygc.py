@@ -1,4 +1,4 @@
-"""DYGC: decoupled-yaw geometric control on S2 x S1 (``equations.md`` §8, after [FDCL-DY]).
+"""DYGC: decoupled-yaw geometric control on S2 x S1 (``docs/MODEL.md`` §8, after [FDCL-DY]).
 
 The thrust direction b3 is steered on S2 by the roll/pitch moments, the heading on S1 by the
 yaw moment alone, so a heading command never enters the thrust-direction loop.

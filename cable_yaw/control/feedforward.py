@@ -1,4 +1,4 @@
-"""Feed-forward derivatives by filtered finite differences (``equations.md`` §5.6, §8.1).
+"""Feed-forward derivatives by filtered finite differences (``docs/MODEL.md`` §5.6, §8.1).
 
 The "dirty derivative" D_k = (tau_f D_{k-1} + (x_k - x_{k-1})) / (tau_f + dt): a backward
 difference through a first-order low-pass of time constant tau_f. For rotations the increment

@@ -1,4 +1,4 @@
-"""GC: conventional geometric PID on SO(3) (``equations.md`` §9, [GLL-PID]) with the diagonal
+"""GC: conventional geometric PID on SO(3) (``docs/MODEL.md`` §9, [GLL-PID]) with the diagonal
 gains (63) built from the same Table 4 entries as DYGC."""
 
 from __future__ import annotations

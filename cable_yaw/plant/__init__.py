@@ -1,1 +1,1 @@
-"""The plant: payload, elastic cables, quadrotors and rotors (``equations.md`` §2-§4)."""
+"""The plant: payload, elastic cables, quadrotors and rotors (``docs/MODEL.md`` §2-§4)."""

@@ -1,4 +1,4 @@
-"""The plant's state vector (``equations.md`` §2, (S1)): layout, views and initial states.
+"""The plant's state vector (``docs/MODEL.md`` §2, (S1)): layout, views and initial states.
 
 The whole state is one flat float64 array ``y`` of length ``18 + 24 n``:
 

@@ -1,4 +1,4 @@
-"""The scenario (``equations.md`` §11): desired payload trajectory, heading commands, disturbances.
+"""The scenario (``docs/MODEL.md`` §11): desired payload trajectory, heading commands, disturbances.
 
 * :mod:`~cable_yaw.scenario.reference`: the trajectory contract (:class:`Trajectory`), the
   generic preparatory phase and the reference table the loop hands to the controller.

@@ -1,4 +1,4 @@
-"""External disturbances (59) with the recovered signs (``equations.md`` §11.5).
+"""External disturbances (59) with the recovered signs (``docs/MODEL.md`` §11.5).
 
 Active for tau >= start (5 s), zero before; the periodic terms take tau' = tau - start (rad per s
 times s). The constants' leading signs are not recoverable from the paper (Q21, "+" assumed): each

@@ -1,4 +1,4 @@
-"""Heading (yaw) commands b1d,i of the quadrotors (``equations.md`` §11.4).
+"""Heading (yaw) commands b1d,i of the quadrotors (``docs/MODEL.md`` §11.4).
 
 Until the yaw switch tau0 (start of lap 2) every quadrotor heads along the payload heading psi0d
 (58); from tau0 on, quadrotor i heads horizontally from its position towards its viewpoint V_i

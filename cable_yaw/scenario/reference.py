@@ -1,4 +1,4 @@
-"""Trajectories as a contract (``equations.md`` §11.1-§11.3, (58)): what a desired payload path
+"""Trajectories as a contract (``docs/MODEL.md`` §11.1-§11.3, (58)): what a desired payload path
 provides, a generic preparatory phase, and the reference table the closed loop reads.
 
 A :class:`Trajectory` gives, at simulation times ``tau`` (s, a float array (K,)):

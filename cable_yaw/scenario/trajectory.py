@@ -1,4 +1,4 @@
-"""Desired payload trajectory: preparatory phase and figure-eight (``equations.md`` §11.1-§11.3).
+"""Desired payload trajectory: preparatory phase and figure-eight (``docs/MODEL.md`` §11.1-§11.3).
 
 Time axes (§11.1): ``tau`` is the simulation clock (s since the start of the ascent); ``t = tau - tau0``
 is measured from the start of the second lap, ``tau0 = ascent + hover + accel + T`` (42 s slow,

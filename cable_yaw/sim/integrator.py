@@ -1,4 +1,4 @@
-"""Fixed-step manifold integration of the plant (``equations.md`` §3 (K2), §10).
+"""Fixed-step manifold integration of the plant (``docs/MODEL.md`` §3 (K2), §10).
 
 ``rkmk4``: Runge-Kutta-Munthe-Kaas of order 4. Vector parts take classical RK4 stages; every
 rotation moves by a right action R = R_k exp(hat(theta)) of its body rate, every cable

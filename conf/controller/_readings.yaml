@@ -1,6 +1,6 @@
 # The readings shared by every attitude controller (each controller's file pulls this in as its
 # first defaults entry and holds only what is its own). READING: a reading of the paper rather
-# than its literal text (equations.md §15/§16, docs/REPRODUCTION.md).
+# than its literal text (docs/MODEL.md §15/§16, docs/REPRODUCTION.md).
 allocation: yaw_last           # READING §16 (literal: clip)
 yaw_antiwindup: conditional    # READING §16 (literal: none)
 payload_att_gains: inertia_scaled  # READING Q1 (literal: moment)

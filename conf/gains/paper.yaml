@@ -1,4 +1,4 @@
-# Table 4 of the paper (equations.md §12b). k_R0's yaw (body z) component is halved, as the paper says.
+# Table 4 of the paper (docs/MODEL.md §12b). k_R0's yaw (body z) component is halved, as the paper says.
 kx0: 15.0
 kv0: 8.0
 hx0: 0.5

@@ -1,5 +1,5 @@
 # @package _global_
-# The ambiguous readings of equations.md §15 for both controllers on both trajectories: the tool
+# The ambiguous readings of docs/MODEL.md §15 for both controllers on both trajectories: the tool
 # the reproduction report uses. Full factorial: 2 x 2 x 3 x 2 x 2 x 3 x 2 x 2 = 576 runs.
 #   cable-yaw run -m +experiment=ambiguities hydra/launcher=joblib
 hydra:

@@ -1,6 +1,6 @@
 """Plain-numpy transcriptions of the control laws ("test oracle" for the compiled controllers).
 
-Written from the signed specification (``equations.md`` §4.5 (M1), §5-§9, §11.4 and the readings
+Written from the signed specification (``docs/MODEL.md`` §4.5 (M1), §5-§9, §11.4 and the readings
 of §15/§16), independently of the kernels: this module imports nothing from ``cable_yaw``. Vectors
 are numpy arrays (3,), matrices (3, 3), per-cable quantities (n, 3); the laws are written with
 matrices (hat maps, projections q q^T, block-diagonal rotations) rather than the kernels'
