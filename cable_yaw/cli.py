@@ -11,6 +11,8 @@ runner.
 
 from __future__ import annotations
 
+import os
+import re
 import shutil
 import sys
 import tempfile
@@ -52,6 +54,12 @@ commands:
 ConfigStore.instance().store(name="run_schema", node=RunConfig)
 SWEEPER = "hydra_plugins.cable_yaw_sweeper.sweeper.CableYawSweeper"  # conf/config.yaml's hydra/sweeper
 EXIT_INTERRUPTED = 130  # the shell's convention for a run stopped by Ctrl-C (its log is still written)
+EXIT_OS_ERROR = 1  # the system failed a command (a full disk, an unreadable file): one line naming the path
+MAX_LINE = 400  # characters of an error line (a pasted 20 kB value is cut, its length said)
+# labels that reach file and folder names: a letter or digit, then letters, digits and _ . + , = -
+LABEL_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+,=-]{0,63}")
+# what a table means: the runs behind Tables 5 and 6 choose these; an override of them is refused
+TABLE_KEYS = ("controller", "traj", "controller.name", "controller.allocation", "controller.yaw_antiwindup")
 _statuses: list[str] = []  # statuses of the jobs this process ran
 
 
@@ -59,9 +67,66 @@ class UsageError(Exception):
     """A bad command line or config, reported as one line with exit status 2."""
 
 
+def _cut(text: str, limit: int = MAX_LINE) -> str:
+    if len(text) <= limit:
+        return text
+    return f"{text[: limit - 40]}... ({len(text)} characters, cut)"
+
+
 def _one_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split())
-    return text or exc.__class__.__name__
+    """The message of an error as one line, with the reason Hydra keeps in the cause of its
+    'Error merging override' (e.g. which type was expected), cut to :data:`MAX_LINE`."""
+    text = " ".join(str(exc).split()) or exc.__class__.__name__
+    cause = exc.__cause__ or exc.__context__
+    if cause is not None and text.startswith("Error merging override"):
+        reason = " ".join(str(cause).split("\n")[0].split())
+        if reason:
+            text = f"{text}: {reason}"
+    return _cut(text)
+
+
+def _error(message: str) -> None:
+    print(f"cable-yaw: error: {_cut(' '.join(str(message).split()))}", file=sys.stderr)
+
+
+def _os_error(exc: OSError) -> str:
+    """An OS error as one line naming the path (``cannot write /x/run.h5: No space left on device``)."""
+    where = exc.filename if exc.filename is not None else ""
+    what = exc.strerror or _one_line(exc)
+    return f"{where}: {what}" if where else what
+
+
+def check_labels(cfg: RunConfig) -> None:
+    """Refuse a label that would reach a file or folder name unescaped (every ``name`` field of
+    the config: e.g. ``traj.name`` is part of the default run folder)."""
+    import dataclasses
+
+    def walk(obj: object, prefix: str) -> None:
+        for f in dataclasses.fields(obj):
+            value = getattr(obj, f.name)
+            if dataclasses.is_dataclass(value):
+                walk(value, f"{prefix}{f.name}.")
+            elif f.name == "name" and isinstance(value, str) and not LABEL_RE.fullmatch(value):
+                raise ParameterError(
+                    f"{prefix}{f.name} = {_cut(repr(value), 80)}: a label is used in folder names: 1 to 64"
+                    " letters, digits and _ . + , = - (starting with a letter or digit)"
+                )
+
+    walk(cfg, "")
+
+
+def duplicate_overrides(overrides: list[str]) -> list[str]:
+    """Warnings for keys given more than once (Hydra uses the last value; the run says so)."""
+    seen: dict[str, list[str]] = {}
+    for o in overrides:
+        key, sep, value = o.partition("=")
+        if sep:
+            seen.setdefault(key.lstrip("+~"), []).append(value)
+    return [
+        f"{k} given {len(v)} times ({', '.join(_cut(x, 40) for x in v)}): the last value is used"
+        for k, v in seen.items()
+        if len(v) > 1
+    ]
 
 
 def compose(overrides: list[str] | None = None) -> RunConfig:
@@ -122,28 +187,55 @@ def _expand_sweep(overrides: list[str]) -> tuple[DictConfig, list[list[str]]]:
 
 
 def _check_writable(run_dir: str, field: str) -> None:
-    """Refuse an output directory that cannot be created: probe its nearest existing ancestor
-    with a temporary directory (permission bits alone do not tell, e.g. for root or /proc)."""
-    p = Path(run_dir).resolve()
-    while not p.exists():
-        p = p.parent
+    """Refuse an output directory that cannot be created: an empty one (it would be the working
+    directory), a name longer than the file system allows, a file in its way; then probe its
+    nearest existing ancestor with a temporary directory (permission bits alone do not tell, e.g.
+    for root or /proc)."""
+    if not str(run_dir).strip():
+        raise UsageError(f"{field} is empty: give the folder the run writes into")
+    shown = _cut(repr(str(run_dir)), 120)
+    p = Path(run_dir).absolute()
+    try:
+        while not p.exists():
+            p = p.parent
+    except OSError as exc:
+        raise UsageError(f"{field} = {shown}: {_os_error(exc)}") from None
+    if not p.is_dir():
+        raise UsageError(f"{field} = {shown}: {p} is a file, not a folder")
+    name_max = os.pathconf(p, "PC_NAME_MAX") if hasattr(os, "pathconf") else 255
+    for part in Path(run_dir).parts:
+        if len(part.encode()) > name_max:
+            raise UsageError(
+                f"{field} = {shown}: the folder name {_cut(part, 40)!r} has {len(part.encode())} bytes,"
+                f" more than the {name_max} the file system allows (a label too long?)"
+            )
     try:
         tempfile.TemporaryDirectory(dir=p).cleanup()
     except OSError:
-        raise UsageError(f"{field} = {run_dir!r}: the output directory cannot be created in {p}") from None
+        raise UsageError(f"{field} = {shown}: the output directory cannot be created in {p}") from None
+
+
+def check_config(run_cfg: RunConfig):
+    """Our checks of one run config, before anything is allocated or written: its labels, its
+    size (:func:`~cable_yaw.sim.runner.check_run_size`) and its values (``prepare``). Returns
+    the prepared run; raises ParameterError."""
+    from cable_yaw.sim.runner import check_run_size, prepare
+
+    check_labels(run_cfg)
+    check_run_size(run_cfg)
+    return prepare(run_cfg)
 
 
 def _check_job(cfg: DictConfig, multirun: bool) -> None:
     """Our checks of one composed job (hydra node included): its values (the runner's
     ``prepare``) and its output directory."""
-    from cable_yaw.sim.runner import prepare
-
     try:
         run_dir = cfg.hydra.sweep.dir if multirun else cfg.hydra.run.dir
-        prepare(to_run_config(cfg))
-    except (HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
+        check_config(to_run_config(cfg))
+    except (HydraException, OmegaConfBaseException, ParameterError, ValueError, OverflowError) as exc:
         raise UsageError(_one_line(exc)) from None
-    _check_writable(str(run_dir), "hydra.sweep.dir" if multirun else "hydra.run.dir")
+    _check_writable(str(run_dir or ""), "hydra.sweep.dir" if multirun else "hydra.run.dir")
+    return str(run_dir)
 
 
 def validate_sweep_job(compose_job: Callable[[], DictConfig]) -> DictConfig:
@@ -159,8 +251,9 @@ def validate_sweep_job(compose_job: Callable[[], DictConfig]) -> DictConfig:
     return cfg
 
 
-def validate(overrides: list[str], multirun: bool) -> int:
-    """Validate the command before Hydra starts; returns the number of jobs. A single run is
+def validate(overrides: list[str], multirun: bool) -> tuple[int, str | None]:
+    """Validate the command before Hydra starts; returns the number of jobs and (a single run)
+    its resolved output folder. A single run is
     composed and checked here. A sweep's syntax, its fixed overrides (composed once) and its
     expansion are checked here; its jobs are composed and checked by our sweeper
     (:func:`validate_sweep_job`), or here if another sweeper was chosen."""
@@ -173,38 +266,53 @@ def validate(overrides: list[str], multirun: bool) -> int:
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
         raise UsageError(_one_line(exc)) from None
     if base is not None and base.hydra.sweeper.get("_target_") == SWEEPER:
-        return len(jobs)
+        return len(jobs), None
+    run_dir = None
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         for job in jobs:
             try:
                 cfg = hydra_compose(config_name="config", overrides=job, return_hydra_config=True)
             except (HydraException, OmegaConfBaseException, ValueError) as exc:
                 raise UsageError(_one_line(exc)) from None
-            _check_job(cfg, multirun)
-    return len(jobs)
+            run_dir = _check_job(cfg, multirun)
+    return len(jobs), (None if multirun else run_dir)
 
 
 @hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
 def _hydra_run(cfg: DictConfig) -> str:
-    from cable_yaw.sim.runner import prepare, run
+    from cable_yaw.sim.campaign import reusable_status
+    from cable_yaw.sim.runner import RunDirBusy, RunInterrupted, run
 
     hc = HydraConfig.get()
     out_dir = Path(hc.runtime.output_dir)
     overrides = list(hc.overrides.task)
     multirun = hc.mode is not None and str(hc.mode).endswith("MULTIRUN")
-    tag = f"[{hc.job.num}] {' '.join(overrides)}" if multirun else ""
+    tag = f"[{hc.job.num}] {_cut(' '.join(overrides), 200)}" if multirun else ""
     try:
         run_cfg = to_run_config(cfg)
-        pp = prepare(run_cfg)
+        pp = check_config(run_cfg)
     except ParameterError as exc:  # validated before any job ran; kept for direct Hydra use
         _remove_hydra_dir(out_dir)
-        print(f"cable-yaw: error: {exc}", file=sys.stderr)
+        _error(str(exc))
         sys.exit(2)
-    if multirun and _finished_with_same_config(out_dir, run_cfg):
-        print(f"{tag}: skipped, finished log with the same config in {out_dir}")
+    warnings = duplicate_overrides(overrides)
+    for w in warnings:
+        print(f"cable-yaw: warning: {tag + ': ' if tag else ''}{w}", file=sys.stderr)
+    if multirun and (done := reusable_status(out_dir, run_cfg)) is not None:
+        print(f"{tag}: skipped, a {done} run of the same config and code is in {out_dir}")
         return "skipped"
     try:
-        result = run(pp, out_dir, overrides=overrides, show=not multirun, fsync=not multirun)
+        result = run(
+            pp, out_dir, overrides=overrides, show=not multirun, fsync=not multirun, warnings=warnings
+        )
+    except RunDirBusy as exc:  # another process's run: never write into its folder
+        _error(str(exc))
+        sys.exit(2)
+    except RunInterrupted as exc:
+        if multirun:
+            print(f"{tag}: {exc.result.status}, then interrupted ({out_dir})")
+        _statuses.append(exc.result.status)
+        raise
     except Exception as exc:  # noqa: BLE001 - a failing job is recorded and never stops a sweep
         if not multirun:
             raise
@@ -219,29 +327,14 @@ def _hydra_run(cfg: DictConfig) -> str:
     return result.status
 
 
-def _finished_with_same_config(out_dir: Path, cfg: RunConfig) -> bool:
-    """True if out_dir holds a complete log and readable metrics of exactly this resolved config
-    (sweep jobs are written without fsync: after a system crash this check is what catches a
-    damaged file, and the job runs again)."""
-    import json
-
-    from cable_yaw.io.runlog import RunLogError, load_run, yaml_load
-    from cable_yaw.sim.runner import config_yaml
-
-    if not (out_dir / "run.h5").exists() or not (out_dir / "metrics.json").exists():
-        return False
-    try:
-        log = load_run(out_dir / "run.h5")
-        metrics = json.loads((out_dir / "metrics.json").read_text(encoding="utf-8"))
-        return log.attrs["config"] == yaml_load(config_yaml(cfg)) and metrics["status"] == log.attrs["status"]
-    except (RunLogError, OSError, KeyError, TypeError, ValueError):
-        return False
-
-
 def _record_failed_job(out_dir: Path, exc: BaseException) -> None:
     from cable_yaw.io.runlog import write_json_atomic
 
-    write_json_atomic(out_dir / "metrics.json", {"status": "error", "status_reason": _one_line(exc)})
+    reason = _os_error(exc) if isinstance(exc, OSError) else _one_line(exc)
+    try:
+        write_json_atomic(out_dir / "metrics.json", {"status": "error", "status_reason": reason})
+    except OSError as write_exc:  # e.g. the full disk that failed the job: say so, go on
+        _error(f"cannot record the failed job: {_os_error(write_exc)}")
 
 
 def _remove_hydra_dir(out_dir: Path) -> None:
@@ -262,20 +355,53 @@ def _cmd_run(args: list[str]) -> int:
     # Hydra overrides are key=value, +key=value or ~key; the rest are Hydra's flags and their values
     overrides = [a for a in args if not a.startswith("-") and ("=" in a or a.startswith("~"))]
     try:
-        validate(overrides, multirun)
+        _, run_dir = validate(overrides, multirun)
     except UsageError as exc:
-        print(f"cable-yaw: error: {exc}", file=sys.stderr)
+        _error(str(exc))
         return 2
+    if run_dir is not None and not any(a.startswith("-") for a in args):
+        # a single run: hold its folder before Hydra writes its record there, and have Hydra use
+        # exactly the folder that was checked (${now:...} resolves again otherwise)
+        return _locked_single_run(args, run_dir)
+    return _launch(args)
+
+
+def _locked_single_run(args: list[str], run_dir: str) -> int:
+    from cable_yaw.sim.runner import RunDirBusy, lock_run_dir
+
+    # Hydra's grammar would read quotes, backslashes and ${...} in the folder name: pass it only plain
+    plain = not any(c in run_dir for c in "'\\$")
+    extra = [f"hydra.run.dir='{run_dir}'"] if plain else []
+    try:
+        with lock_run_dir(run_dir):
+            return _launch([*args, *extra])
+    except RunDirBusy as exc:
+        _error(str(exc))
+        return 2
+    except OSError as exc:
+        _error(f"cannot create the run folder: {_os_error(exc)}")
+        return EXIT_OS_ERROR
+
+
+def _launch(args: list[str]) -> int:
     sys.argv = ["cable-yaw run", *_with_searchpath(args)]
     try:
         _hydra_run()
     except SystemExit as exc:
         return int(exc.code or 0)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        path = getattr(getattr(exc, "result", None), "path", None)
+        print(
+            f"cable-yaw: interrupted (Ctrl-C){f'; the log is complete: {path}' if path else ''}",
+            file=sys.stderr,
+        )
         return EXIT_INTERRUPTED
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
-        print(f"cable-yaw: error: {_one_line(exc)}", file=sys.stderr)
+        _error(_one_line(exc))
         return 2
+    except OSError as exc:  # e.g. a full disk: one line naming the path
+        _error(f"cannot write {_os_error(exc)}")
+        return EXIT_OS_ERROR
     return EXIT_INTERRUPTED if "interrupted" in _statuses else 0
 
 
@@ -295,17 +421,40 @@ def _split_out(args: list[str], default: str) -> tuple[list[str], Path]:
     return rest, Path(out)
 
 
+def _table_overrides(overrides: list[str]) -> list[str]:
+    """Refuse an override that would change what a table means (which controller, which
+    trajectory, which allocation reading: the tables choose those); return the others, which
+    label the output."""
+    for o in overrides:
+        key = o.partition("=")[0].lstrip("+~")
+        if key in TABLE_KEYS or key.startswith("traj.") or key.startswith("hydra"):
+            raise UsageError(
+                f"{_cut(o, 80)}: the tables choose {key} themselves (Table 5 is the slow path, Table 6"
+                " the fast one, GC against DYGC under both allocation readings); for other runs use"
+                " `cable-yaw run`"
+            )
+    return list(overrides)
+
+
+def _campaign_jobs(jobs: list) -> list:
+    """Validate every job of a campaign like `run` does (labels, size, values)."""
+    for job in jobs:
+        check_config(job.cfg)
+    return jobs
+
+
 def _cmd_tables(args: list[str]) -> int:
     from cable_yaw.analysis.tables_job import reproduce_tables
 
     try:
         overrides, out = _split_out(args, "outputs/tables")
         _check_writable(str(out), "--out")
-        jobs = tables_jobs(overrides)
+        extra = _table_overrides(overrides)
+        jobs = _campaign_jobs(tables_jobs(extra))
     except (UsageError, HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
-        print(f"cable-yaw: error: {_one_line(exc)}", file=sys.stderr)
+        _error(_one_line(exc))
         return 2
-    reproduce_tables(jobs, out)
+    reproduce_tables(jobs, out, extra=extra)
     return 0
 
 
@@ -315,11 +464,12 @@ def _cmd_figures(args: list[str]) -> int:
     try:
         overrides, out = _split_out(args, "outputs/figures")
         _check_writable(str(out), "--out")
-        jobs, speed = tables_jobs(overrides), speed_sweep_jobs(compose, overrides)
+        extra = _table_overrides(overrides)
+        jobs, speed = _campaign_jobs(tables_jobs(extra)), _campaign_jobs(speed_sweep_jobs(compose, extra))
     except (UsageError, HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
-        print(f"cable-yaw: error: {_one_line(exc)}", file=sys.stderr)
+        _error(_one_line(exc))
         return 2
-    reproduce_figures(jobs, speed, out, Path("outputs/tables/runs"))
+    reproduce_figures(jobs, speed, out, Path("outputs/tables/runs"), extra=extra)
     return 0
 
 
@@ -336,7 +486,10 @@ def _run_file(args: list[str], what: str) -> tuple[Path, Path | None]:
         load_run(path)
     except (RunLogError, OSError) as exc:
         raise UsageError(_one_line(exc)) from None
-    return path, (out if str(out) not in ("", ".") else None)
+    out_path = out if str(out) not in ("", ".") else None
+    if out_path is not None:
+        _check_writable(str(out_path if what == "plot" else out_path.parent), "--out")
+    return path, out_path
 
 
 def _cmd_plot(args: list[str]) -> int:
@@ -360,11 +513,15 @@ def _cmd_animate(args: list[str]) -> int:
 
 
 def _cmd_sweep_report(args: list[str]) -> int:
-    from cable_yaw.analysis.sweeps import sweep_report
+    from cable_yaw.analysis.sweeps import SWEEP_FOLDER, collect, sweep_report
 
     rest, out = _split_out(args, "")
     if len(rest) != 1 or not Path(rest[0]).is_dir():
-        raise UsageError("sweep-report takes one MULTIRUN_DIR (a Hydra sweep directory)")
+        raise UsageError(f"sweep-report takes one MULTIRUN_DIR ({SWEEP_FOLDER})")
+    if not len(collect(rest[0])):
+        raise UsageError(f"{_cut(rest[0], 200)} holds no sweep job: {SWEEP_FOLDER}")
+    if str(out) not in ("", "."):
+        _check_writable(str(out), "--out")
     df, paths = sweep_report(rest[0], out if str(out) not in ("", ".") else None)
     counts = df["status"].value_counts().to_dict() if len(df) else {}
     print(f"{len(df)} jobs ({', '.join(f'{v} {k}' for k, v in counts.items())}); report:")
@@ -395,7 +552,11 @@ def main(argv: list[str] | None = None) -> int:
         return 0 if argv else 2
     cmd, rest = argv[0], argv[1:]
     if cmd == "run":
-        return _cmd_run(rest)
+        try:
+            return _cmd_run(rest)
+        except KeyboardInterrupt:  # before Hydra started (composing, validating)
+            print("cable-yaw: interrupted (Ctrl-C)", file=sys.stderr)
+            return EXIT_INTERRUPTED
     commands = {
         "tables": _cmd_tables, "figures": _cmd_figures, "plot": _cmd_plot, "animate": _cmd_animate,
         "sweep-report": _cmd_sweep_report,
@@ -404,13 +565,16 @@ def main(argv: list[str] | None = None) -> int:
         try:
             return commands[cmd](rest)
         except UsageError as exc:
-            print(f"cable-yaw: error: {exc}", file=sys.stderr)
+            _error(str(exc))
             return 2
+        except KeyboardInterrupt:  # runs already finished are kept; the interrupted one is logged as such
+            print(f"cable-yaw: {cmd} interrupted (Ctrl-C)", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        except OSError as exc:  # the edge: a full disk, a file where a folder belongs, ...
+            _error(f"{cmd}: {_os_error(exc)}")
+            return EXIT_OS_ERROR
     allowed = ", ".join(["run", *commands])
-    print(
-        f"cable-yaw: error: unknown command {cmd!r}; allowed: {allowed} (see cable-yaw --help)",
-        file=sys.stderr,
-    )
+    _error(f"unknown command {_cut(repr(cmd), 60)}; allowed: {allowed} (see cable-yaw --help)")
     return 2
 
 

@@ -17,9 +17,9 @@ eval:
 
 hydra:
   run:
-    dir: outputs/runs/${now:%Y-%m-%d_%H-%M-%S}_${controller.name}_${traj.name}
+    dir: outputs/runs/${now:%Y-%m-%d_%H-%M-%S.%f}_${controller.name}_${traj.name}  # sub-second: two runs never meet
   sweep:
-    dir: outputs/multirun/${now:%Y-%m-%d_%H-%M-%S}
+    dir: outputs/multirun/${now:%Y-%m-%d_%H-%M-%S.%f}
     subdir: ${hydra.job.num}
   job:
     chdir: false

@@ -61,7 +61,7 @@ def speed_sweep_jobs(compose, extra: list[str]) -> list[Job]:
     return jobs
 
 
-def speed_sweep_figure(results: dict, out: Path) -> tuple[list[Path], str]:
+def speed_sweep_figure(results: dict, out: Path, extra: list[str] | None = None) -> tuple[list[Path], str]:
     """Time each run lasted (t of divergence, or the full 150 s) against the period T, per
     controller and allocation reading; and the same as a Markdown table."""
     from cable_yaw.analysis.tables_job import READINGS
@@ -88,20 +88,27 @@ def speed_sweep_figure(results: dict, out: Path) -> tuple[list[Path], str]:
     ax.text(SPEED_PERIODS[-1], 2.0, "yaw switch (t = 0)", ha="right", fontsize=8)
     ax.set_xlabel("figure-eight period T [s] (paper: 10 fast, 20 slow)")
     ax.set_ylabel("run lasted until t [s] (150 = completed)")
-    ax.set_title("Stability margin: the fast path at periods T")
+    ax.set_title("Stability margin: the fast path at periods T" + (f"\n({' '.join(extra)})" if extra else ""))
     ax.legend(fontsize=8, loc="center right")
     paths = save_figure(fig, out / "speed_sweep")
     table = "\n".join(rows) + "\n"
+    if extra:
+        table = (
+            f"Runs made with the extra overrides: {' '.join(extra)} (not the paper's configuration)\n\n"
+            + table
+        )
     paths.append(write_text_atomic(out / "speed_sweep.md", table))
     return paths, table
 
 
-def reproduce_figures(table_jobs: list[Job], speed_jobs: list[Job], out: Path, runs: Path) -> list[Path]:
+def reproduce_figures(
+    table_jobs: list[Job], speed_jobs: list[Job], out: Path, runs: Path, extra: list[str] | None = None
+) -> list[Path]:
     console = make_console()
     with console.status("runs for the figures (reused where finished)"):
         results = run_campaign(table_jobs + speed_jobs, runs)
     paths = paper_figures(results, out)
-    sweep_paths, table = speed_sweep_figure(results, out)
+    sweep_paths, table = speed_sweep_figure(results, out, extra)
     paths += sweep_paths
     console.print(table)
     console.print(f"{len(paths)} files in [bold]{out}[/bold]")

@@ -28,6 +28,10 @@ PLOTTED = (
     "cable_swing_rms_deg_worst",
 )
 SKIP_KEYS = ("hydra.", "+experiment", "experiment")
+SWEEP_FOLDER = (
+    "a sweep folder (hydra.sweep.dir of `cable-yaw run -m`) holds multirun.yaml and one folder per job"
+    " (0, 1, ...), each with .hydra/overrides.yaml, run.h5 and metrics.json"
+)
 
 
 def _parse_value(text: str) -> Any:

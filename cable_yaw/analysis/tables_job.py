@@ -49,12 +49,21 @@ COMMON_NOTE = (
 )
 
 
-def build_tables(results: dict, readings=tuple(READINGS)) -> dict[str, ComparisonTable]:
-    """All tables from the logs of a finished campaign (``results[name].path``)."""
+def extra_label(extra: list[str]) -> str:
+    """What the titles say of the user's extra overrides (none: the defaults of conf/)."""
+    return f" [NOT the paper's configuration: {' '.join(extra)}]" if extra else ""
+
+
+def build_tables(
+    results: dict, readings=tuple(READINGS), extra: list[str] | None = None
+) -> dict[str, ComparisonTable]:
+    """All tables from the logs of a finished campaign (``results[name].path``); the titles name
+    the ``extra`` overrides the runs were made with."""
     tables = {}
     for reading in readings:
         for traj in SCENARIOS:
             title, paper = TITLES[traj]
+            title += extra_label(list(extra or []))
             gc, dygc = results[f"{reading}_{traj}_gc"].path, results[f"{reading}_{traj}_dygc"].path
             note = f"{READING_NOTES[reading]} {COMMON_NOTE}"
             tables[f"{traj}_{reading}"] = comparison_from_logs(gc, dygc, paper, title, note)
@@ -62,7 +71,7 @@ def build_tables(results: dict, readings=tuple(READINGS)) -> dict[str, Compariso
 
 
 def reproduce_tables(
-    jobs: list[Job], out: Path, console: Console | None = None
+    jobs: list[Job], out: Path, console: Console | None = None, extra: list[str] | None = None
 ) -> dict[str, ComparisonTable]:
     console = console or make_console()
     progress = Progress(
@@ -78,8 +87,8 @@ def reproduce_tables(
         results = run_campaign(jobs, out / "runs", advance)
     reused = sum(r.reused for r in results.values())
     console.print(f"{len(results)} runs ({reused} reused from {out / 'runs'})")
-    tables = build_tables(results)
-    index = ["# cable-yaw: Tables 5 and 6 reproduced", ""]
+    tables = build_tables(results, extra=extra)
+    index = [f"# cable-yaw: Tables 5 and 6 reproduced{extra_label(list(extra or []))}", ""]
     for name, table in tables.items():
         console.print(rich_table(table))
         write_table(table, out / f"table_{name}")

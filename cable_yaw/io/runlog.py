@@ -626,6 +626,59 @@ def _attr_value(value: Any) -> Any:
     return value
 
 
+def available_memory() -> int | None:
+    """Bytes of memory this process may still allocate: the least of the kernel's MemAvailable,
+    the cgroup (v2) limit left and RLIMIT_AS; None when none of them is known."""
+    known: list[int] = []
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                known.append(int(line.split()[1]) * 1024)
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        cg = Path("/sys/fs/cgroup")
+        limit = (cg / "memory.max").read_text().strip()
+        if limit != "max":
+            known.append(int(limit) - int((cg / "memory.current").read_text()))
+    except (OSError, ValueError):
+        pass
+    try:
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY:
+            known.append(soft)
+    except (ImportError, OSError, ValueError):
+        pass
+    return max(0, min(known)) if known else None
+
+
+def _check_declared_sizes(f: h5py.File, n: int) -> None:
+    """Check the shapes the file declares (metadata only, before any data is read): each dataset
+    as the schema says for the N of ``time``, and all of them together within the memory left."""
+    time_ds = f.get("time")
+    if not isinstance(time_ds, h5py.Dataset) or len(time_ds.shape) != 1:
+        raise RunLogError("dataset 'time' is missing or not (N,)")
+    N = int(time_ds.shape[0])
+    total = 0
+    for spec in SCHEMA:
+        ds = f.get(spec.path)
+        if not isinstance(ds, h5py.Dataset):
+            continue  # reported as missing by the reader
+        expected = spec.expected_shape(N, n)
+        if tuple(ds.shape) != expected:
+            raise RunLogError(
+                f"dataset '{spec.path}' has shape {tuple(ds.shape)}, expected {spec.shape_text} = {expected}"
+                f" (N = {N}, n = {n})"
+            )
+        total += math.prod(expected) * 8
+    free = available_memory()
+    if free is not None and total > free:
+        raise RunLogError(f"the log declares {N:,} samples = {total / 1e9:.3g} GB, more than the"
+                          f" {free / 1e9:.3g} GB of memory available")  # fmt: skip
+
+
 def load_run(path: str | os.PathLike[str]) -> RunLog:
     """Open and validate a ``cable-yaw/1`` run log; every dataset is read into memory.
 
@@ -635,12 +688,15 @@ def load_run(path: str | os.PathLike[str]) -> RunLog:
     """
     path = Path(path)
     try:
+        if path.exists() and not path.is_file():  # a FIFO or a device would block or never end
+            raise RunLogError("not a regular file")
         with h5py.File(path, "r") as f:
             raw_attrs = {k: _attr_value(v) for k, v in f.attrs.items()}
             schema = raw_attrs.get("schema")
             if schema != SCHEMA_ID:
                 raise RunLogError(f"schema attribute is {schema!r}, expected {SCHEMA_ID!r}")
             _, parsed = _check_attrs(raw_attrs)
+            _check_declared_sizes(f, parsed["n_quadrotors"])
             raw: dict[str, np.ndarray] = {}
             for spec in SCHEMA:
                 if spec.path not in f:

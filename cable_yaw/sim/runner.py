@@ -9,11 +9,19 @@ simulated or written, and :func:`simulate` runs it. :func:`run` also writes ``ru
 from __future__ import annotations
 
 import dataclasses
+import errno
+import fcntl
 import functools
 import math
+import os
+import re
+import shutil
+import signal
 import subprocess
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -24,7 +32,14 @@ from cable_yaw.analysis.metrics import compute_metrics
 from cable_yaw.config import RunConfig
 from cable_yaw.control.params import ControlParams, make_control_params
 from cable_yaw.control.state import make_ctrl_state
-from cable_yaw.io.runlog import compute_errors, write_json_atomic, write_run, yaml_dump
+from cable_yaw.io.runlog import (
+    SCHEMA,
+    available_memory,
+    compute_errors,
+    write_json_atomic,
+    write_run,
+    yaml_dump,
+)
 from cable_yaw.params import PlantParams, StepParams, _fail, _positive, make_plant_params, make_step_params
 from cable_yaw.plant.state import hover_state
 from cable_yaw.scenario.disturbance import make_disturbance_params
@@ -246,6 +261,162 @@ def finish(result: RunResult, overrides: list[str] | None = None, cfg_yaml: str 
     return result
 
 
+# --------------------------------------------------------------------------------------------
+# The edges of a run: its size, its folder, and Ctrl-C while its log is written
+# --------------------------------------------------------------------------------------------
+
+LOCK_NAME = ".run.lock"  # the lock file a run holds in its folder while it runs
+_TMP_RE = re.compile(r"^\..+\.tmp-(\d+)$")  # runlog's temporary files: .<name>.tmp-<pid>
+_held_locks: dict[str, int] = {}  # folders this process holds (resolved path -> lock file fd)
+
+
+class RunDirBusy(RuntimeError):
+    """Another process holds the run folder's lock (the message is one line)."""
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C arrived while the log was written: the log was finished first (``result.path``)."""
+
+    def __init__(self, result: RunResult) -> None:
+        super().__init__(f"interrupted after the log was written: {result.path}")
+        self.result = result
+
+
+def log_values_per_sample(n: int) -> int:
+    """Float64 values per log sample for n quadrotors: every dataset of the log schema."""
+    return sum(math.prod(spec.expected_shape(1, n)) for spec in SCHEMA)
+
+
+def _gb(nbytes: float) -> str:
+    return f"{nbytes / 1e9:.3g} GB"
+
+
+def check_run_size(cfg: RunConfig, out_dir: str | Path | None = None) -> int:
+    """Refuse a run whose duration cannot be simulated or whose log cannot fit, before anything
+    is allocated: the log buffers hold samples x values float64 (tau0 + sim.t_end s at sim.log_hz)
+    and need that much memory, and the log as much disk space in ``out_dir`` (its nearest existing
+    ancestor). Returns the log's size in bytes; raises ParameterError naming the field and the
+    numbers. Values that :func:`prepare` refuses are refused here with the same message."""
+    S = make_step_params(cfg.sim.integrator)
+    TP = make_traj_params(cfg.traj)
+    n = make_plant_params(cfg.plant).n
+    t_end = _positive("sim.t_end", cfg.sim.t_end, "s after the yaw switch")
+    log_hz = _positive("sim.log_hz", cfg.sim.log_hz, "Hz")
+    duration = TP.tau0 + t_end
+    steps = duration / S.h
+    if not math.isfinite(steps) or steps > 2.0**53:
+        times = {
+            "sim.t_end": t_end, "traj.ascent_time": TP.ascent_time, "traj.hover_time": TP.hover_time,
+            "traj.accel_time": TP.T_a, "traj.period": TP.T,
+        }  # fmt: skip
+        name = max(times, key=lambda k: times[k])
+        _fail(name, times[name], f"the run would last {duration:g} s ({steps:g} steps): too long to simulate")
+    samples = math.ceil(duration * log_hz) + 1
+    per_sample = log_values_per_sample(n) * 8
+    need = samples * per_sample
+    what = f"{samples:,} samples x {per_sample} B = {_gb(need)}"
+    free = available_memory()
+    if free is not None and need > free:
+        _fail("sim.t_end", cfg.sim.t_end, f"the log needs {what} of memory, {_gb(free)} available; "
+              "lower sim.t_end or sim.log_hz")  # fmt: skip
+    if out_dir is not None:
+        p = Path(out_dir).resolve()
+        while not p.exists() and p != p.parent:
+            p = p.parent
+        try:
+            disk = shutil.disk_usage(p).free
+        except OSError:
+            disk = None
+        if disk is not None and need > disk:
+            _fail("sim.t_end", cfg.sim.t_end, f"the log needs {what} of disk, {_gb(disk)} free in {p}; "
+                  "lower sim.t_end or sim.log_hz")  # fmt: skip
+    return need
+
+
+@contextmanager
+def lock_run_dir(out_dir: str | Path, lock_name: str = LOCK_NAME) -> Iterator[Path]:
+    """Hold an exclusive lock on a run folder (``flock`` on its lock file, created with the folder)
+    for the duration of the block; re-entrant within this process. A folder another process holds
+    raises :class:`RunDirBusy`: two runs never write into one folder."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    key = str((out / lock_name).resolve())
+    if key in _held_locks:
+        yield out
+        return
+    fd = os.open(out / lock_name, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as exc:
+        os.close(fd)
+        if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+            raise RunDirBusy(
+                f"{out}: another cable-yaw process is running in this folder (it holds {out / lock_name});"
+                " choose another output folder or wait for it"
+            ) from None
+        raise
+    _held_locks[key] = fd
+    try:
+        yield out
+    finally:
+        del _held_locks[key]
+        os.close(fd)
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # e.g. EPERM: it exists
+        return True
+    return True
+
+
+def remove_stale_temporaries(out_dir: Path) -> list[Path]:
+    """Remove the temporary files (``.<name>.tmp-<pid>``) a killed process left in a run folder:
+    those of a process that no longer exists (call with the folder's lock held). Returns them."""
+    removed = []
+    for f in out_dir.iterdir():
+        m = _TMP_RE.match(f.name)
+        if m and int(m.group(1)) != os.getpid() and not _pid_alive(int(m.group(1))):
+            try:
+                f.unlink()
+                removed.append(f)
+            except OSError:
+                pass
+    return removed
+
+
+@contextmanager
+def deferred_sigint() -> Iterator[Callable[[], bool]]:
+    """A critical section: SIGINT (Ctrl-C) is held back until the block ends. Yields a function
+    telling whether one arrived; the caller honours it afterwards. Outside the main thread (where
+    Python cannot install signal handlers) the block runs as is."""
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: False
+        return
+    got: list[int] = []
+    old = signal.signal(signal.SIGINT, lambda signum, frame: got.append(signum))
+    try:
+        yield lambda: bool(got)
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def _infinities_as_nan(result: RunResult) -> None:
+    """A diverged run's state may overflow to +-inf; the log schema allows NaN (never inf) in a
+    diverged run, so infinities are stored as NaN and the reason says so."""
+    hit = False
+    for arr in result.datasets.values():
+        bad = np.isinf(arr)
+        if bad.any():
+            arr[bad] = np.nan
+            hit = True
+    if hit:
+        result.status_reason += " (infinite values stored as NaN)"
+
+
 def run(
     pp: Prepared,
     out_dir: str | Path,
@@ -253,8 +424,17 @@ def run(
     config_yaml: str | None = None,
     show: bool = True,
     fsync: bool = True,
+    warnings: list[str] | None = None,
 ) -> RunResult:
     """Simulate and write ``run.h5`` and ``metrics.json`` (atomically) into ``out_dir``.
+
+    The folder is locked for the whole run (:func:`lock_run_dir`; another process's run there
+    raises :class:`RunDirBusy`), the temporaries a killed process left there are removed, and the
+    run is refused before anything is allocated if its log cannot fit (:func:`check_run_size`).
+    Computing the metrics and writing the files is a critical section: Ctrl-C there is held back
+    until both files are written, then raised as :class:`RunInterrupted` (the log keeps the status
+    of what was simulated: a finished run stays a result). ``warnings`` (e.g. an override given
+    twice) are stored in the metrics.
 
     With ``show`` a rich progress bar runs in simulated seconds and a table of the metrics is
     printed at the end. ``fsync=False`` skips flushing the files to disk before the rename (they
@@ -263,16 +443,24 @@ def run(
     """
     from cable_yaw.analysis.report import print_run_summary, progress_bar
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    if show:
-        with progress_bar(f"{pp.cfg.controller.name} / {pp.cfg.traj.name}") as advance:
-            result = simulate(pp, advance)
-    else:
-        result = simulate(pp)
-    finish(result, overrides, config_yaml)
-    result.path = write_run(out / "run.h5", result.datasets, result.attrs, fsync=fsync)
-    write_json_atomic(out / "metrics.json", result.metrics, fsync=fsync)
-    if show:
-        print_run_summary(result.metrics, result.path)
+    with lock_run_dir(out_dir) as out:
+        remove_stale_temporaries(out)
+        check_run_size(pp.cfg, out)
+        if show:
+            with progress_bar(f"{pp.cfg.controller.name} / {pp.cfg.traj.name}") as advance:
+                result = simulate(pp, advance)
+        else:
+            result = simulate(pp)
+        with deferred_sigint() as interrupted:
+            if result.status == "diverged":
+                _infinities_as_nan(result)
+            finish(result, overrides, config_yaml)
+            if warnings:
+                result.metrics["warnings"] = list(warnings)
+            result.path = write_run(out / "run.h5", result.datasets, result.attrs, fsync=fsync)
+            write_json_atomic(out / "metrics.json", result.metrics, fsync=fsync)
+        if show:
+            print_run_summary(result.metrics, result.path)
+        if interrupted():
+            raise RunInterrupted(result)
     return result

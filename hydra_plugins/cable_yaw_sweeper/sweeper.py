@@ -13,11 +13,13 @@ Everything else (``params``, ``max_batch_size``, batches, ``multirun.yaml``) is
 ``hydra_plugins`` namespace package because Hydra only instantiates plugins found there.
 """
 
+import contextlib
 import functools
 import hashlib
 import logging
 import pickle
 import shutil
+import sys
 import tempfile
 import threading
 import time
@@ -217,6 +219,23 @@ class JobComposer:
         return cfg
 
 
+SWEEP_LOCK = ".sweep.lock"
+
+
+@contextlib.contextmanager
+def _hold_sweep_dir(sweep_dir: Path) -> Any:
+    """Hold the sweep folder for the whole sweep: a second sweep into it (another process) is
+    refused with one line and exit status 2 before it writes anything there."""
+    from cable_yaw.sim.runner import RunDirBusy, lock_run_dir
+
+    try:
+        with lock_run_dir(sweep_dir, SWEEP_LOCK):
+            yield
+    except RunDirBusy as exc:
+        print(f"cable-yaw: error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
+
+
 class CableYawSweeper(BasicSweeper):
     """BasicSweeper that composes and validates every job once, before anything is created or run."""
 
@@ -245,17 +264,17 @@ class CableYawSweeper(BasicSweeper):
                 f" ({compose.composed} composed, {compose.derived} derived,"
                 f" {compose.fallbacks} families composed in full)"
             )
-            sweep_dir.mkdir(parents=True, exist_ok=True)
-            OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
-            returns: list[list[JobReturn]] = []
-            initial_job_idx = 0
-            while not self.is_done():
-                batch = self.get_job_batch()
-                results = self.launcher.launch(batch, initial_job_idx=initial_job_idx)
-                for r in results:
-                    _ = r.return_value  # raises if the job failed (as BasicSweeper)
-                initial_job_idx += len(batch)
-                returns.append(list(results))
-            return returns
+            with _hold_sweep_dir(sweep_dir):
+                OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
+                returns: list[list[JobReturn]] = []
+                initial_job_idx = 0
+                while not self.is_done():
+                    batch = self.get_job_batch()
+                    results = self.launcher.launch(batch, initial_job_idx=initial_job_idx)
+                    for r in results:
+                        _ = r.return_value  # raises if the job failed (as BasicSweeper)
+                    initial_job_idx += len(batch)
+                    returns.append(list(results))
+                return returns
         finally:
             self.precomposed.close()
