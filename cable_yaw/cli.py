@@ -215,14 +215,14 @@ def _check_writable(run_dir: str, field: str) -> None:
         raise UsageError(f"{field} = {shown}: the output directory cannot be created in {p}") from None
 
 
-def check_config(run_cfg: RunConfig):
+def check_config(run_cfg: RunConfig, out_dir: str | None = None):
     """Our checks of one run config, before anything is allocated or written: its labels, its
-    size (:func:`~cable_yaw.sim.runner.check_run_size`) and its values (``prepare``). Returns
-    the prepared run; raises ParameterError."""
+    size (:func:`~cable_yaw.sim.runner.check_run_size`: memory, and disk in ``out_dir``) and its
+    values (``prepare``). Returns the prepared run; raises ParameterError."""
     from cable_yaw.sim.runner import check_run_size, prepare
 
     check_labels(run_cfg)
-    check_run_size(run_cfg)
+    check_run_size(run_cfg, out_dir)
     return prepare(run_cfg)
 
 
@@ -231,7 +231,7 @@ def _check_job(cfg: DictConfig, multirun: bool) -> None:
     ``prepare``) and its output directory."""
     try:
         run_dir = cfg.hydra.sweep.dir if multirun else cfg.hydra.run.dir
-        check_config(to_run_config(cfg))
+        check_config(to_run_config(cfg), str(run_dir) if run_dir else None)
     except (HydraException, OmegaConfBaseException, ParameterError, ValueError, OverflowError) as exc:
         raise UsageError(_one_line(exc)) from None
     _check_writable(str(run_dir or ""), "hydra.sweep.dir" if multirun else "hydra.run.dir")
@@ -314,6 +314,12 @@ def _hydra_run(cfg: DictConfig) -> str:
         _statuses.append(exc.result.status)
         raise
     except Exception as exc:  # noqa: BLE001 - a failing job is recorded and never stops a sweep
+        if not multirun and isinstance(exc, OSError):  # the edge: e.g. a full disk, one line naming the path
+            _error(f"cannot write {_os_error(exc)}")
+            sys.exit(EXIT_OS_ERROR)
+        if not multirun and isinstance(exc, ParameterError):  # e.g. the disk filled since the check
+            _error(str(exc))
+            sys.exit(2)
         if not multirun:
             raise
         _record_failed_job(out_dir, exc)
@@ -385,6 +391,10 @@ def _locked_single_run(args: list[str], run_dir: str) -> int:
 
 def _launch(args: list[str]) -> int:
     sys.argv = ["cable-yaw run", *_with_searchpath(args)]
+    # Hydra prints its own traceback and exits 1 for an error it meets (e.g. a launcher option the
+    # launcher refuses: hydra.launcher.n_jobs=0); have it raise instead, so that the lines below
+    # report it as one line
+    os.environ["HYDRA_FULL_ERROR"] = "1"
     try:
         _hydra_run()
     except SystemExit as exc:

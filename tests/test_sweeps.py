@@ -40,11 +40,17 @@ def test_parallel_launchers_run_every_job(tmp_path, launcher):
     assert {json.loads(f.read_text())["status"] for f in done} <= {"completed", "diverged"}
 
 
-def test_rerun_skips_finished_jobs_and_named_experiment(tmp_path):
+def test_rerun_skips_finished_jobs_and_named_experiment(tmp_path, monkeypatch, capsys):
+    """In-process, the code version pinned: reuse needs a clean tree, which a test run of edited
+    code is not (tests/test_hardening.py holds the version rule itself)."""
+    from cable_yaw import cli as cli_module
+    from cable_yaw.sim import campaign, runner
+
+    monkeypatch.setattr(runner, "git_commit", lambda: "feedc0de")
+    monkeypatch.setattr(campaign, "git_commit", lambda: "feedc0de")
     sweep = tmp_path / "s"
     args = ["run", "-m", "+experiment=gain_robustness_small", "gains.kb=2.5", "gains.ky=0.1,0.3", *SHORT]
-    p = cli(*args, f"hydra.sweep.dir={sweep}")
-    assert p.returncode == 0, p.stderr[-2000:]
+    assert cli_module.main([*args, f"hydra.sweep.dir={sweep}"]) == 0
     jobs = job_dirs(sweep)
     assert len(jobs) == 4  # controller (from the experiment) x gains.ky (command line replaces it)
     stamp = {j: (j / "run.h5").stat().st_mtime_ns for j in jobs}
@@ -53,9 +59,9 @@ def test_rerun_skips_finished_jobs_and_named_experiment(tmp_path):
     (jobs[2] / "metrics.json").write_text("")
     data = (jobs[3] / "run.h5").read_bytes()
     (jobs[3] / "run.h5").write_bytes(data[: len(data) // 2])
-    p = cli(*args, f"hydra.sweep.dir={sweep}")
-    assert p.returncode == 0, p.stderr[-2000:]
-    assert p.stdout.count("skipped") == 1 and (jobs[1] / "run.h5").exists()
+    capsys.readouterr()
+    assert cli_module.main([*args, f"hydra.sweep.dir={sweep}"]) == 0
+    assert capsys.readouterr().out.count("skipped") == 1 and (jobs[1] / "run.h5").exists()
     assert (jobs[0] / "run.h5").stat().st_mtime_ns == stamp[jobs[0]]
     for j in jobs[1:]:
         assert (
