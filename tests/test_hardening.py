@@ -457,5 +457,6 @@ def test_ctrl_c_stops_tables_and_its_partial_run_is_not_reused(tmp_path):
         raise AssertionError("tables went on after Ctrl-C") from None
     assert proc.returncode == 130 and "Traceback" not in err, err[-3000:]
     runs = [d for d in (out / "runs").iterdir() if (d / "run.h5").exists()]
-    assert len(runs) == 1 and load_run(runs[0] / "run.h5").attrs["status"] == "interrupted"
+    # the run Ctrl-C stopped is logged as interrupted (or, stopped before its first sample, not at all)
+    assert len(runs) <= 1 and all(load_run(r / "run.h5").attrs["status"] == "interrupted" for r in runs)
     assert not (out / "tables.md").exists()

@@ -451,6 +451,8 @@ def run(
                 result = simulate(pp, advance)
         else:
             result = simulate(pp)
+        if result.status == "interrupted" and result.datasets["time"].shape[0] == 0:
+            raise KeyboardInterrupt  # Ctrl-C before the first sample: nothing to log, nothing written
         with deferred_sigint() as interrupted:
             if result.status == "diverged":
                 _infinities_as_nan(result)
