@@ -150,7 +150,27 @@ def to_run_config(cfg: DictConfig) -> RunConfig:
         for k, v in cfg.items()
         if k != "hydra"
     }
+    _refuse_unknown_keys(RunConfig, data, "")
     return from_dict(RunConfig, data)
+
+
+def _refuse_unknown_keys(cls: type, data: dict, prefix: str) -> None:
+    """A key the schema does not have (``+foo=1``, ``+gains.foo=1``) would be ignored by the run:
+    refuse it, naming the fields there are."""
+    import dataclasses
+
+    from cable_yaw.config import _nested_schemas
+
+    names = [f.name for f in dataclasses.fields(cls)]
+    nested = _nested_schemas(cls)
+    for key, value in data.items():
+        if key not in names:
+            where = prefix.rstrip(".") or "the config"
+            raise ParameterError(
+                f"{prefix}{_cut(str(key), 60)}: no such setting; {where} has {', '.join(names)}"
+            )
+        if key in nested and isinstance(value, dict):
+            _refuse_unknown_keys(nested[key], value, f"{prefix}{key}.")
 
 
 def _with_searchpath(args: list[str]) -> list[str]:
@@ -219,11 +239,16 @@ def check_config(run_cfg: RunConfig, out_dir: str | None = None):
     """Our checks of one run config, before anything is allocated or written: its labels, its
     size (:func:`~cable_yaw.sim.runner.check_run_size`: memory, and disk in ``out_dir``) and its
     values (``prepare``). Returns the prepared run; raises ParameterError."""
-    from cable_yaw.sim.runner import check_run_size, prepare
+    from cable_yaw.sim.runner import check_prepared_size, check_run_size, prepare
 
     check_labels(run_cfg)
-    check_run_size(run_cfg, out_dir)
-    return prepare(run_cfg)
+    try:
+        pp = prepare(run_cfg)
+    except (OverflowError, MemoryError):  # e.g. traj.ascent_time = 1e308: the step count overflows
+        check_run_size(run_cfg, out_dir)  # names the field and the numbers
+        raise
+    check_prepared_size(pp, out_dir)
+    return pp
 
 
 def _check_job(cfg: DictConfig, multirun: bool) -> None:
@@ -231,10 +256,14 @@ def _check_job(cfg: DictConfig, multirun: bool) -> None:
     ``prepare``) and its output directory."""
     try:
         run_dir = cfg.hydra.sweep.dir if multirun else cfg.hydra.run.dir
-        check_config(to_run_config(cfg), str(run_dir) if run_dir else None)
-    except (HydraException, OmegaConfBaseException, ParameterError, ValueError, OverflowError) as exc:
+        run_cfg = to_run_config(cfg)
+    except (HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
         raise UsageError(_one_line(exc)) from None
     _check_writable(str(run_dir or ""), "hydra.sweep.dir" if multirun else "hydra.run.dir")
+    try:
+        check_config(run_cfg, str(run_dir))
+    except (ParameterError, ValueError, OverflowError) as exc:
+        raise UsageError(_one_line(exc)) from None
     return str(run_dir)
 
 
@@ -365,7 +394,7 @@ def _cmd_run(args: list[str]) -> int:
     except UsageError as exc:
         _error(str(exc))
         return 2
-    if run_dir is not None and not any(a.startswith("-") for a in args):
+    if run_dir is not None and all(a in overrides for a in args):
         # a single run: hold its folder before Hydra writes its record there, and have Hydra use
         # exactly the folder that was checked (${now:...} resolves again otherwise)
         return _locked_single_run(args, run_dir)
@@ -373,14 +402,19 @@ def _cmd_run(args: list[str]) -> int:
 
 
 def _locked_single_run(args: list[str], run_dir: str) -> int:
-    from cable_yaw.sim.runner import RunDirBusy, lock_run_dir
+    from cable_yaw.sim.runner import LOCK_NAME, RunDirBusy, lock_run_dir
 
     # Hydra's grammar would read quotes, backslashes and ${...} in the folder name: pass it only plain
     plain = not any(c in run_dir for c in "'\\$")
     extra = [f"hydra.run.dir='{run_dir}'"] if plain else []
+    existed = Path(run_dir).exists()
     try:
         with lock_run_dir(run_dir):
-            return _launch([*args, *extra])
+            code = _launch([*args, *extra])
+        if code == 2 and not existed:  # refused by Hydra itself: leave nothing behind
+            (Path(run_dir) / LOCK_NAME).unlink(missing_ok=True)
+            _remove_hydra_dir(Path(run_dir))
+        return code
     except RunDirBusy as exc:
         _error(str(exc))
         return 2

@@ -17,6 +17,7 @@ import pandas as pd
 
 from cable_yaw.analysis.metrics import compute_metrics
 from cable_yaw.io.runlog import RunLogError, load_run, write_text_atomic, yaml_load
+from cable_yaw.sim.campaign import RESULT_STATUSES
 
 # metrics plotted by default: the paper's key quantities (Q2/Q3 are the inner quadrotors)
 PLOTTED = (
@@ -243,7 +244,7 @@ def sweep_report(multirun_dir: str | Path, out: str | Path | None = None) -> tup
     head = [f"# Sweep report: {Path(multirun_dir)}", "", f"{len(df)} jobs: {summary}", ""]
     head += [f"Swept: {', '.join(params) or '—'}", ""]
     paths.append(write_text_atomic(out / "sweep.md", "\n".join(head) + "\n" + to_markdown(df)))
-    ok = df[df["status"].isin(["completed", "diverged", "interrupted"])] if len(df) else df
+    ok = df[df["status"].isin(RESULT_STATUSES)] if len(df) else df  # an interrupted job is no result
     params = swept_parameters(ok) if len(ok) else []  # plot over what the finished jobs cover
     if len(ok) and params:
         for metric in PLOTTED:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from cable_yaw.config import RunConfig
 from cable_yaw.io.runlog import RunLogError, load_run, yaml_load
-from cable_yaw.sim.runner import check_run_size, config_yaml, git_commit, prepare, run
+from cable_yaw.sim.runner import check_prepared_size, config_yaml, git_commit, prepare, run
 
 RESULT_STATUSES = ("completed", "diverged")  # what a finished run is; anything else runs again
 
@@ -81,9 +81,9 @@ def run_campaign(
     """Run (or reuse) every job into ``root/<name>_<key>/``. All configs are validated first.
     A run interrupted by Ctrl-C stops the campaign (KeyboardInterrupt) with its log written."""
     root = Path(root)
-    for job in jobs:  # refuse a bad or too large job before any run
-        check_run_size(job.cfg)
-    prepared = [prepare(job.cfg) for job in jobs]
+    prepared = [prepare(job.cfg) for job in jobs]  # refuse a bad or too large job before any run
+    for pp in prepared:
+        check_prepared_size(pp, root)
     commit = git_commit()
     results = {}
     for k, (job, pp) in enumerate(zip(jobs, prepared, strict=True)):

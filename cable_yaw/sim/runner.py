@@ -282,6 +282,7 @@ class RunInterrupted(KeyboardInterrupt):
         self.result = result
 
 
+@functools.lru_cache(maxsize=8)
 def log_values_per_sample(n: int) -> int:
     """Float64 values per log sample for n quadrotors: every dataset of the log schema."""
     return sum(math.prod(spec.expected_shape(1, n)) for spec in SCHEMA)
@@ -300,10 +301,20 @@ def check_run_size(cfg: RunConfig, out_dir: str | Path | None = None) -> int:
     S = make_step_params(cfg.sim.integrator)
     TP = make_traj_params(cfg.traj)
     n = make_plant_params(cfg.plant).n
+    return _check_size(cfg, S.h, TP, n, out_dir)
+
+
+def check_prepared_size(pp: Prepared, out_dir: str | Path | None = None) -> int:
+    """:func:`check_run_size` of a prepared run (without building its parameters again)."""
+    return _check_size(pp.cfg, pp.S.h, pp.TP, pp.P.n, out_dir)
+
+
+def _check_size(cfg: RunConfig, h: float, TP: Any, n: int, out_dir: str | Path | None) -> int:
+    """:func:`check_run_size` for the step h (s), the trajectory and n quadrotors."""
     t_end = _positive("sim.t_end", cfg.sim.t_end, "s after the yaw switch")
     log_hz = _positive("sim.log_hz", cfg.sim.log_hz, "Hz")
     duration = TP.tau0 + t_end
-    steps = duration / S.h
+    steps = duration / h
     if not math.isfinite(steps) or steps > 2.0**53:
         times = {
             "sim.t_end": t_end, "traj.ascent_time": TP.ascent_time, "traj.hover_time": TP.hover_time,
@@ -320,12 +331,12 @@ def check_run_size(cfg: RunConfig, out_dir: str | Path | None = None) -> int:
         _fail("sim.t_end", cfg.sim.t_end, f"the log needs {what} of memory, {_gb(free)} available; "
               "lower sim.t_end or sim.log_hz")  # fmt: skip
     if out_dir is not None:
-        p = Path(out_dir).resolve()
-        while not p.exists() and p != p.parent:
-            p = p.parent
-        try:
+        try:  # the nearest existing ancestor's file system
+            p = Path(out_dir).absolute()
+            while not p.exists() and p != p.parent:
+                p = p.parent
             disk = shutil.disk_usage(p).free
-        except OSError:
+        except OSError:  # e.g. a name too long: the caller's check of the folder says so
             disk = None
         if disk is not None and need > disk:
             _fail("sim.t_end", cfg.sim.t_end, f"the log needs {what} of disk, {_gb(disk)} free in {p}; "
@@ -445,7 +456,7 @@ def run(
 
     with lock_run_dir(out_dir) as out:
         remove_stale_temporaries(out)
-        check_run_size(pp.cfg, out)
+        check_prepared_size(pp, out)  # the disk may have filled since the command was checked
         if show:
             with progress_bar(f"{pp.cfg.controller.name} / {pp.cfg.traj.name}") as advance:
                 result = simulate(pp, advance)
