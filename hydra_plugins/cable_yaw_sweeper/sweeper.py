@@ -236,6 +236,22 @@ def _hold_sweep_dir(sweep_dir: Path) -> Any:
         raise SystemExit(2) from None
 
 
+@contextlib.contextmanager
+def _undo_if_no_job_ran(sweep_dir: Path) -> Any:
+    """A sweep that fails before any job ran (e.g. a launcher option the launcher refuses when it
+    starts: ``hydra.launcher.n_jobs=0``) leaves nothing behind in a sweep folder it created."""
+    created = not any(p.name != SWEEP_LOCK for p in sweep_dir.iterdir())
+    try:
+        yield
+    except Exception:
+        if created and not any(p.is_dir() for p in sweep_dir.iterdir()):
+            for name in ("multirun.yaml", SWEEP_LOCK):
+                (sweep_dir / name).unlink(missing_ok=True)
+            with contextlib.suppress(OSError):
+                sweep_dir.rmdir()
+        raise
+
+
 class CableYawSweeper(BasicSweeper):
     """BasicSweeper that composes and validates every job once, before anything is created or run."""
 
@@ -264,7 +280,7 @@ class CableYawSweeper(BasicSweeper):
                 f" ({compose.composed} composed, {compose.derived} derived,"
                 f" {compose.fallbacks} families composed in full)"
             )
-            with _hold_sweep_dir(sweep_dir):
+            with _hold_sweep_dir(sweep_dir), _undo_if_no_job_ran(sweep_dir):
                 OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
                 returns: list[list[JobReturn]] = []
                 initial_job_idx = 0
