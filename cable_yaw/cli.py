@@ -115,6 +115,22 @@ def check_labels(cfg: RunConfig) -> None:
     walk(cfg, "")
 
 
+def check_known_keys(obj: object, prefix: str = "") -> None:
+    """Refuse a key the schema does not have (``+foo=1``, ``+gains.foo=1``): the run would ignore
+    it. (The config keeps such keys as attributes, as ``OmegaConf.to_object`` does.)"""
+    import dataclasses
+
+    names = [f.name for f in dataclasses.fields(obj)]
+    for key in vars(obj):
+        if key not in names:
+            where = prefix.rstrip(".") or "the config"
+            raise ParameterError(f"{prefix}{_cut(key, 60)}: no such setting; {where} has {', '.join(names)}")
+    for name in names:
+        value = getattr(obj, name)
+        if dataclasses.is_dataclass(value):
+            check_known_keys(value, f"{prefix}{name}.")
+
+
 def duplicate_overrides(overrides: list[str]) -> list[str]:
     """Warnings for keys given more than once (Hydra uses the last value; the run says so)."""
     seen: dict[str, list[str]] = {}
@@ -150,27 +166,7 @@ def to_run_config(cfg: DictConfig) -> RunConfig:
         for k, v in cfg.items()
         if k != "hydra"
     }
-    _refuse_unknown_keys(RunConfig, data, "")
     return from_dict(RunConfig, data)
-
-
-def _refuse_unknown_keys(cls: type, data: dict, prefix: str) -> None:
-    """A key the schema does not have (``+foo=1``, ``+gains.foo=1``) would be ignored by the run:
-    refuse it, naming the fields there are."""
-    import dataclasses
-
-    from cable_yaw.config import _nested_schemas
-
-    names = [f.name for f in dataclasses.fields(cls)]
-    nested = _nested_schemas(cls)
-    for key, value in data.items():
-        if key not in names:
-            where = prefix.rstrip(".") or "the config"
-            raise ParameterError(
-                f"{prefix}{_cut(str(key), 60)}: no such setting; {where} has {', '.join(names)}"
-            )
-        if key in nested and isinstance(value, dict):
-            _refuse_unknown_keys(nested[key], value, f"{prefix}{key}.")
 
 
 def _with_searchpath(args: list[str]) -> list[str]:
@@ -241,6 +237,7 @@ def check_config(run_cfg: RunConfig, out_dir: str | None = None):
     values (``prepare``). Returns the prepared run; raises ParameterError."""
     from cable_yaw.sim.runner import check_prepared_size, check_run_size, prepare
 
+    check_known_keys(run_cfg)
     check_labels(run_cfg)
     try:
         pp = prepare(run_cfg)
