@@ -139,6 +139,9 @@ def test_derived_job_configs_equal_their_composition(tmp_path, monkeypatch, swee
 
     monkeypatch.setattr(JobComposer, "check_every_job", True)
     monkeypatch.setattr(JobComposer, "mismatches", [])
+    # `+extra=...` adds a key the schema lacks, which the CLI refuses (tests/test_hardening.py); the
+    # sweeper's derivation of such adds is what is tested here
+    monkeypatch.setattr(cli_module, "check_known_keys", lambda cfg: None)
     derived = []
     real = JobComposer._derive
     monkeypatch.setattr(JobComposer, "_derive", lambda self, *a: derived.append(1) or real(self, *a))
@@ -175,12 +178,16 @@ def test_parallel_launchers_get_the_kept_configs_not_a_copy_per_job():
     parent = PrecomposedConfigLoader(CountingLoader())
     for job, cfg in zip(jobs, configs, strict=True):
         parent.keep(job, cfg)
-    assert parent.load_sweep_config(None, jobs[0]) == configs[0]  # in-process (the basic launcher)
+
+    def same(a, b) -> bool:  # unresolved: ${now:...} (sub-second) resolves anew on every comparison
+        return OmegaConf.to_container(a, resolve=False) == OmegaConf.to_container(b, resolve=False)
+
+    assert same(parent.load_sweep_config(None, jobs[0]), configs[0])  # in-process (the basic launcher)
     shipped = pickle.dumps(parent)
     assert len(shipped) < 2000 < len(pickle.dumps(configs[1]))
     worker = pickle.loads(shipped)
-    assert worker.load_sweep_config(None, jobs[2]) == configs[2]
-    assert worker.load_sweep_config(None, jobs[1]) == configs[1] and CountingLoader.composed == 0
+    assert same(worker.load_sweep_config(None, jobs[2]), configs[2])
+    assert same(worker.load_sweep_config(None, jobs[1]), configs[1]) and CountingLoader.composed == 0
     assert parent.load_sweep_config(None, jobs[0]) == {"composed": jobs[0]}  # used up: composed
     assert CountingLoader.composed == 1
     parent.close()  # the sweep is over: the directory is gone, a late worker would compose
