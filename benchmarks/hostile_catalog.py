@@ -179,11 +179,11 @@ def bad_inputs() -> list[tuple[str, list[str]]]:
         if any(x.startswith("hydra.run.dir=") for x in args[1:-1]):
             cases[i] = (name, args[:-1])
     cases += [
-        (f"run -m {a[:60]}", ["run", "-m", *a.split(" "), *SHORT, "hydra.sweep.dir={D}/sw"])
+        (f"run -m {a[:60]}", ["run", "-m", *SHORT, *a.split(" "), "hydra.sweep.dir={D}/sw"])
         for a in SWEEP_BAD
     ]
     for i, (name, args) in enumerate(cases):
-        if "hydra.sweep.dir=" in " ".join(args[3:-1]):
+        if "hydra.sweep.dir=" in " ".join(args[2:-1]):
             cases[i] = (name, args[:-1])
     for cmd in ("tables", "figures"):
         cases += [

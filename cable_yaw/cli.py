@@ -378,7 +378,20 @@ def _remove_hydra_dir(out_dir: Path) -> None:
         pass
 
 
+HYDRA_FLAGS = (
+    "--help", "-h", "--hydra-help", "--version", "--cfg", "-c", "--resolve", "--package", "-p", "--run", "-r",
+    "--multirun", "-m", "--shell-completion", "-sc", "--config-path", "-cp", "--config-name", "-cn",
+    "--config-dir", "-cd", "--experimental-rerun", "--info", "-i",
+)  # fmt: skip
+
+
 def _cmd_run(args: list[str]) -> int:
+    unknown = [a for a in args if a.startswith("-") and a.split("=", 1)[0] not in HYDRA_FLAGS]
+    if unknown:  # Hydra's parser would print its whole usage
+        raise UsageError(
+            f"run: unknown option {_cut(unknown[0], 60)!r}; run takes overrides KEY=VALUE and Hydra's"
+            " flags (cable-yaw run --help)"
+        )
     multirun = "-m" in args or "--multirun" in args
     if any(a in ("--help", "-h", "--hydra-help") for a in args):
         sys.argv = ["cable-yaw run", *args]
@@ -595,6 +608,9 @@ def main(argv: list[str] | None = None) -> int:
     if cmd == "run":
         try:
             return _cmd_run(rest)
+        except UsageError as exc:
+            _error(str(exc))
+            return 2
         except KeyboardInterrupt:  # before Hydra started (composing, validating)
             print("cable-yaw: interrupted (Ctrl-C)", file=sys.stderr)
             return EXIT_INTERRUPTED

@@ -17,7 +17,7 @@ eval:
 
 hydra:
   run:
-    dir: outputs/runs/${now:%Y-%m-%d_%H-%M-%S.%f}_${controller.name}_${traj.name}  # sub-second: two runs never meet
+    dir: outputs/runs/${now:%Y-%m-%d_%H-%M-%S.%f}_${controller.name}_${traj.name}  # sub-second; a run also locks its folder
   sweep:
     dir: outputs/multirun/${now:%Y-%m-%d_%H-%M-%S.%f}
     subdir: ${hydra.job.num}
