@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
 import pytest
 from omegaconf import OmegaConf
 
@@ -235,3 +236,21 @@ def test_slurm_launcher_config_composes():
     p = cli("run", "hydra/launcher=slurm", "--cfg", "hydra")
     assert p.returncode == 0, p.stderr
     assert "SlurmLauncher" in p.stdout and "array_parallelism: 64" in p.stdout
+
+
+def test_plot_metric_over_a_group_swept_by_name(tmp_path):
+    """A config group swept by option name (``disturbance=paper,none``) is plotted over its
+    options (it used to raise converting 'none' to float); a numeric one over its values."""
+    from cable_yaw.analysis.sweeps import plot_metric
+
+    df = pd.DataFrame(
+        {
+            "controller": ["gc", "gc", "dygc", "dygc"],
+            "disturbance": ["paper", "none", "paper", "none"],
+            "gains.ky": [0.1, 0.3, 0.1, 0.3],
+            "min_tension": [3.9, 4.1, 3.8, 4.0],
+        }
+    )
+    for param in ("disturbance", "gains.ky"):
+        paths = plot_metric(df, "min_tension", [param], tmp_path / param)
+        assert paths and all(p.exists() and p.stat().st_size > 0 for p in paths)

@@ -162,10 +162,19 @@ def plot_metric(df: pd.DataFrame, metric: str, params: list[str], out: Path) -> 
         fig = new_figure((6.4, 4.0))
         ax = fig.add_subplot(1, 1, 1)
         p = params[0]
+        numeric = pd.to_numeric(data[p], errors="coerce").notna().all()
+        # a group swept by name (disturbance=paper,none) is drawn over its options, in order
+        levels = None if numeric else sorted(data[p].astype(str).unique())
         for c in ctrls:
             sub = data if c == "all" else data[data["controller"].astype(str) == c]
-            g = sub.groupby(p)["_m"].median().sort_index()
-            ax.plot(g.index.astype(float), g.values, marker="o", label=c.upper())
+            if numeric:
+                g = sub.groupby(pd.to_numeric(sub[p]))["_m"].median().sort_index()
+                ax.plot(g.index.astype(float), g.values, marker="o", label=c.upper())
+            else:
+                g = sub.groupby(sub[p].astype(str))["_m"].median().reindex(levels)
+                ax.plot(range(len(levels)), g.values, marker="o", label=c.upper())
+        if levels is not None:
+            ax.set_xticks(range(len(levels)), levels)
         ax.set_xlabel(p)
         ax.set_ylabel(metric)
         ax.legend()
