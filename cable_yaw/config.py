@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import functools
+import math
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -244,13 +245,44 @@ TRAJECTORY_SCHEMAS: dict[str, type] = {
 }
 
 
+PAPER_VIEWPOINTS = ((-6.0, 0.0), (0.0, 2.0), (0.0, -2.0), (6.0, 0.0))  # n = 4 (Q19 assumption)
+VIEWPOINT_RADIUS = 6.0  # m: the paper's outer viewpoints' distance from the origin
+
+
+def default_viewpoints(n: int) -> list[list[float]]:
+    """The default heading viewpoints V_i (n, 2), inertial x, y in m: n = 4 the paper's
+    :data:`PAPER_VIEWPOINTS`; any other n evenly spread on the circle of radius
+    :data:`VIEWPOINT_RADIUS` about the origin, V_i = r (cos t_i, sin t_i), t_i = pi + 2 pi i / n
+    (quadrotor 1 looks towards -x, as with the paper's points), rounded to 1e-9 m."""
+    if n == 4:
+        return [list(p) for p in PAPER_VIEWPOINTS]
+    t = [math.pi + 2.0 * math.pi * i / n for i in range(n)]
+    # rounded to 1e-9 m so the logged config reads cleanly (cos(pi/2) is 6e-17, not 0)
+    return [
+        [round(VIEWPOINT_RADIUS * math.cos(a), 9) + 0.0, round(VIEWPOINT_RADIUS * math.sin(a), 9) + 0.0]
+        for a in t
+    ]
+
+
+def _config_n(plant: PlantConfig) -> int | None:
+    """The number of quadrotors a plant config asks for (as params.make_plant_params reads it),
+    or None where it is not a valid count (the validation then names the field)."""
+    n, rho = plant.n_quadrotors, plant.attachment_points
+    if n is None:
+        if rho is None:
+            return 4
+        return len(rho) if isinstance(rho, list | tuple) else None
+    return n if isinstance(n, int) and not isinstance(n, bool) and n >= 1 else None
+
+
 @dataclass
 class HeadingConfig:
     """Heading commands b1d (§11.4): along the payload heading until the yaw switch, then toward
     each quadrotor's viewpoint."""
 
-    # V_i (x, y) in m, inertial; one per quadrotor (Q19 assumption: Figure 5 is not available)
-    viewpoints: Any = field(default_factory=lambda: [[-6.0, 0.0], [0.0, 2.0], [0.0, -2.0], [6.0, 0.0]])
+    # V_i (x, y) in m, inertial; one per quadrotor (Q19 assumption: Figure 5 is not available).
+    # None: default_viewpoints(n) for the run's n (RunConfig fills it in, so the log holds the points)
+    viewpoints: Any = None
     mode: HeadingMode = HeadingMode.viewpoint  # "viewpoint" (§11.4) | "fixed" (yaw held)
     fixed_yaw_deg: Any = None  # heading.mode=fixed: yaw (deg, inertial); None: the payload's initial heading
     viewpoint_from: ViewpointFrom = ViewpointFrom.actual  # Q20: quadrotor position used: "actual" | "desired"
@@ -308,6 +340,14 @@ class RunConfig:
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+
+    def __post_init__(self) -> None:
+        # the default viewpoints for this run's n (n = 4: the paper's), so that the run and its
+        # logged config hold the points it uses
+        if isinstance(self.heading, HeadingConfig) and self.heading.viewpoints is None:
+            n = _config_n(self.plant) if isinstance(self.plant, PlantConfig) else None
+            if n is not None:
+                self.heading.viewpoints = default_viewpoints(n)
 
 
 @functools.cache

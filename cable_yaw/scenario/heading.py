@@ -18,7 +18,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from cable_yaw._jit import jit
-from cable_yaw.config import HeadingConfig
+from cable_yaw.config import HeadingConfig, default_viewpoints
 from cable_yaw.registry import HEADING_MODES, VIEWPOINT_FROM
 from cable_yaw.validate import choice, fail, positive
 
@@ -44,6 +44,8 @@ class HeadingParams(NamedTuple):
 
 
 def _viewpoints(value: Any, n: int) -> np.ndarray:
+    if value is None:  # the default for n (config.default_viewpoints; n = 4: the paper's)
+        value = default_viewpoints(n)
     allowed = f"must be n = {n} points [x, y] (m), finite"
     try:
         V = np.array(value, dtype=float)
