@@ -15,7 +15,7 @@ import math
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 from cable_yaw import registry as R
 from cable_yaw.validate import ParameterError
@@ -170,6 +170,9 @@ class TrajectoryBaseConfig:
 
     kind: str = "figure_eight"
     name: str = "slow"
+    # "module:Class.method" of the builder of the Trajectory (cable_yaw.scenario.trajectories);
+    # imported lazily there, so that this module stays below scenario/
+    builder: ClassVar[str] = ""
 
     @staticmethod
     def schema_for(data: Mapping[str, Any]) -> type:
@@ -181,6 +184,7 @@ class TrajectoryBaseConfig:
 class TrajectoryConfig(TrajectoryBaseConfig):
     """Figure-eight (56)/(57) with the preparatory phase of §11.3 (``traj=slow|fast|fast_feasible``)."""
 
+    builder: ClassVar[str] = "cable_yaw.scenario.figure_eight:FigureEight.from_config"
     kind: str = "figure_eight"
     name: str = "slow"  # label: "slow" (56) | "fast" (57) | "fast_feasible"
     period: float = 20.0  # T, s (20 slow, 10 fast)
@@ -201,6 +205,7 @@ class WaypointsConfig(TrajectoryBaseConfig):
     the attitude feed-forward (58) needs is continuous); held at the last point after the last
     time. Generic preparation before it: ascent to the first point, hover."""
 
+    builder: ClassVar[str] = "cable_yaw.scenario.waypoints:WaypointPath.from_config"
     kind: str = "waypoints"
     name: str = "waypoints"
     # inertial [x, y, z] m, e3 down (z = -altitude < 0); at least 2, one per time
@@ -226,6 +231,7 @@ class StepConfig(TrajectoryBaseConfig):
     t = 0 the hover point moves by ``size`` along ``direction`` with the septic smoothstep S7
     over ``rise_time`` (C^3). Generic preparation before it: ascent, hover."""
 
+    builder: ClassVar[str] = "cable_yaw.scenario.step:HoverStep.from_config"
     kind: str = "step"
     name: str = "step"
     position: Any = field(default_factory=lambda: [0.0, 0.0, -1.0])  # hover point, inertial m, z < 0

@@ -1,25 +1,35 @@
 """The registry of trajectories: config ``kind`` -> builder of a
 :class:`~cable_yaw.scenario.reference.Trajectory` from its validated config.
 
-A new trajectory: its config dataclass in :data:`cable_yaw.config.TRAJECTORY_SCHEMAS`, its module
-here, one line below, and a yaml in ``conf/traj/`` (``defaults: [schema_KIND, _self_]``).
+The schemas are :data:`cable_yaw.config.TRAJECTORY_SCHEMAS`; each names its builder
+(``builder = "module:Class.from_config"``, a class variable), resolved here. A new trajectory:
+its module, its config dataclass in ``config.py`` (with ``kind`` and ``builder``) and a yaml in
+``conf/traj/`` (``defaults: [schema_KIND, _self_]``); docs/EXTENDING.md.
 """
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 
 from cable_yaw.config import TRAJECTORY_SCHEMAS, TrajectoryBaseConfig
 from cable_yaw.params import _fail
-from cable_yaw.scenario.figure_eight import FigureEight
 from cable_yaw.scenario.reference import Trajectory
-from cable_yaw.scenario.step import HoverStep
-from cable_yaw.scenario.waypoints import WaypointPath
+
+
+def _builder(kind: str, schema: type) -> Callable[..., Trajectory]:
+    """The builder named by ``schema.builder`` ("module:Class.from_config")."""
+    module, _, attr = schema.builder.partition(":")
+    if not module or not attr:
+        raise RuntimeError(f"trajectory schema {schema.__name__} ({kind!r}) names no builder")
+    obj = importlib.import_module(module)
+    for part in attr.split("."):
+        obj = getattr(obj, part)
+    return obj
+
 
 TRAJECTORIES: dict[str, Callable[..., Trajectory]] = {
-    "figure_eight": FigureEight.from_config,
-    "waypoints": WaypointPath.from_config,
-    "step": HoverStep.from_config,
+    k: _builder(k, s) for k, s in TRAJECTORY_SCHEMAS.items()
 }
 
 
