@@ -15,9 +15,12 @@ No numba, no Hydra here (this module sits below :mod:`cable_yaw.config`).
 
 from __future__ import annotations
 
+import ast
 import enum
 import importlib
+import re
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, NamedTuple
 
 from cable_yaw.validate import ParameterError
@@ -122,15 +125,40 @@ INTEGRATORS = registry(
 )  # fmt: skip
 
 # ---- controller -------------------------------------------------------------------------------
-# A controller's builder returns the tuple of its own parameters (ControlParams.own) from its
-# config's ``params`` mapping; the attitude layer dispatches on the id (control/attitude.py).
+CONTROL_DIR = Path(__file__).resolve().parent / "control"
+
+
+def declared_options(folder: Path, package: str, marker: str = "CONTROLLER") -> list[tuple]:
+    """``(name, id, doc, builder)`` of every module ``folder/*.py`` that declares, at module level,
+    ``MARKER = {"name": ..., "id": ..., "doc": ...}`` (a literal dict), sorted by id; the builder
+    is that module's ``make_own_params``. The files are read with :mod:`ast`, not imported, so
+    that the schema (cable_yaw.config) is built without importing any numba code."""
+    found = []
+    declares = re.compile(rf"^{marker}\s*[:=]", re.M)
+    for f in sorted(folder.glob("*.py")):
+        text = f.read_text(encoding="utf-8")
+        if not declares.search(text):  # parse only the declaring files (import time)
+            continue
+        for node in ast.parse(text, str(f)).body:
+            target = node.targets if isinstance(node, ast.Assign) else [getattr(node, "target", None)]
+            if not any(isinstance(t, ast.Name) and t.id == marker for t in target) or node.value is None:
+                continue
+            try:
+                d = ast.literal_eval(node.value)
+            except ValueError:
+                d = None
+            if not isinstance(d, dict) or not isinstance(d.get("name"), str) or type(d.get("id")) is not int:
+                raise RuntimeError(f"{f}: {marker} must be a literal dict with a str 'name' and an int 'id'")
+            found.append((d["name"], d["id"], str(d.get("doc", "")), f"{package}.{f.stem}:make_own_params"))
+    return sorted(found, key=lambda o: o[1])
+
+
+# Every module of control/ that declares CONTROLLER = {"name", "id", "doc"} is one (its kernel and
+# its make_own_params, which returns ControlParams.own from the config's ``params`` mapping); the
+# attitude layer dispatches on the id (control/attitude.py, DISPATCHED_CONTROLLERS).
 CONTROLLERS = registry(
-    "controller.name", "ControllerName",
-    ("dygc", 0, "decoupled-yaw geometric control on S2 x S1 (§8)", "cable_yaw.control.dygc:make_own_params"),
-    ("gc", 1, "geometric PID on SO(3) (§9)", "cable_yaw.control.gc:make_own_params"),
-    ("tilt_prioritized", 2, "tilt-prioritized quaternion control (Brescianini & D'Andrea 2020)",
-     "cable_yaw.control.tilt_prioritized:make_own_params"),
-)  # fmt: skip
+    "controller.name", "ControllerName", *declared_options(CONTROL_DIR, "cable_yaw.control")
+)
 ALLOCATIONS = registry(
     "controller.allocation", "Allocation",
     ("clip", 0, "per-rotor clipping to [0, f_max] (paper-literal)"),

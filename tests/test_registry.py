@@ -39,7 +39,7 @@ KERNEL_VALUE = {
     "controller.gc_integral_weight": lambda pp: int(pp.C.gc_c[2] != pp.C.gc_c[0]),
     "controller.estimator_x0_scaling": lambda pp: int(pp.C.hx0 > 0.5),
     "controller.attitude_integral": lambda pp: pp.C.attitude_integral,
-    "traj.prep": lambda pp: pp.TP.prep,
+    "traj.prep": lambda pp: pp.TP.TP.prep,  # the figure-eight's TrajParams
     "heading.mode": lambda pp: pp.HP.mode,
     "heading.viewpoint_from": lambda pp: pp.HP.viewpoint_from,
 }
@@ -59,6 +59,8 @@ def _schema_type(field: str):
     *path, last = field.split(".")
     for p in path:
         cls = typing.get_type_hints(cls)[p]
+        if hasattr(cls, "schema_for"):  # the trajectory family: the default (figure-eight) schema
+            cls = cls.schema_for({})
     return typing.get_type_hints(cls)[last]
 
 

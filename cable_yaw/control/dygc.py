@@ -10,6 +10,9 @@ from cable_yaw._jit import jit
 from cable_yaw.control.params import own_params
 from cable_yaw.geometry import add, col, cross, dot, matvec, scale, sub
 
+# the registry entry (cable_yaw.registry.CONTROLLERS reads it from this file): config name, kernel id
+CONTROLLER = {"name": "dygc", "id": 0, "doc": "decoupled-yaw geometric control on S2 x S1 (§8)"}
+
 
 @jit(inline="always")
 def dygc_moment(R, W, J, b3d, b3d_dot, b3d_ddot, b1c, Rd, Wd, Wd_dot, eI, C):

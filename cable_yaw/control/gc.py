@@ -8,6 +8,9 @@ from cable_yaw.control.cooperative import attitude_errors
 from cable_yaw.control.params import own_params
 from cable_yaw.geometry import add, cross, matTmul, matvec
 
+# the registry entry (cable_yaw.registry.CONTROLLERS reads it from this file): config name, kernel id
+CONTROLLER = {"name": "gc", "id": 1, "doc": "geometric PID on SO(3) (§9)"}
+
 
 @jit(inline="always")
 def gc_moment(R, W, J, Rd, Wd, Wd_dot, eI, C):

@@ -21,7 +21,8 @@ x Omega_r is the derivative of Omega_r seen in the body frame, and Omega x J Ome
 gyroscopic moment: exact inversion of the rigid-body dynamics J Omega' = M - Omega x J Omega.
 The law has no integral term.
 
-Registered in cable_yaw/registry.py (CONTROLLERS); gains in conf/controller/tilt_prioritized.yaml.
+Registered by ``CONTROLLER`` below (cable_yaw.registry.CONTROLLERS reads it); gains in
+conf/controller/tilt_prioritized.yaml.
 """
 
 from __future__ import annotations
@@ -32,6 +33,13 @@ from typing import Any
 from cable_yaw._jit import jit
 from cable_yaw.control.params import own_params
 from cable_yaw.geometry import add, cross, matTmul, matvec, sub
+
+# the registry entry (cable_yaw.registry.CONTROLLERS reads it from this file): config name, kernel id
+CONTROLLER = {
+    "name": "tilt_prioritized",
+    "id": 2,
+    "doc": "tilt-prioritized quaternion control (Brescianini & D'Andrea 2020)",
+}
 
 # own parameters (ControlParams.own), in this order: angular-acceleration gains, 1/s^2 and 1/s
 OWN_DEFAULTS = {"p_xy": 1000.0, "d_xy": 200.0, "p_z": 69.44, "d_z": 69.44}
