@@ -349,11 +349,11 @@ class RunConfig:
 
     def __post_init__(self) -> None:
         # the default viewpoints for this run's n (n = 4: the paper's), so that the run and its
-        # logged config hold the points it uses
+        # logged config hold the points it uses (a copy: the given HeadingConfig is not changed)
         if isinstance(self.heading, HeadingConfig) and self.heading.viewpoints is None:
             n = _config_n(self.plant) if isinstance(self.plant, PlantConfig) else None
             if n is not None:
-                self.heading.viewpoints = default_viewpoints(n)
+                self.heading = dataclasses.replace(self.heading, viewpoints=default_viewpoints(n))
 
 
 @functools.cache

@@ -54,3 +54,11 @@ def test_explicit_points_of_the_wrong_count_still_refused():
         prepare(compose(["plant.n_quadrotors=3", "heading.viewpoints=[[0,0],[1,1]]"]))
     with pytest.raises(ParameterError, match="heading.viewpoints"):
         make_heading_params(HeadingConfig(viewpoints=PAPER), 3)
+
+
+def test_the_given_heading_config_is_not_changed():
+    h = HeadingConfig()
+    a = RunConfig(heading=h, plant=PlantConfig(n_quadrotors=3))
+    b = RunConfig(heading=h, plant=PlantConfig(n_quadrotors=5))
+    assert h.viewpoints is None
+    assert a.heading.viewpoints == default_viewpoints(3) and b.heading.viewpoints == default_viewpoints(5)
