@@ -11,10 +11,11 @@ from __future__ import annotations
 import dataclasses
 import enum
 import functools
+import math
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 from cable_yaw import registry as R
 from cable_yaw.validate import ParameterError
@@ -169,6 +170,9 @@ class TrajectoryBaseConfig:
 
     kind: str = "figure_eight"
     name: str = "slow"
+    # "module:Class.method" of the builder of the Trajectory (cable_yaw.scenario.trajectories);
+    # imported lazily there, so that this module stays below scenario/
+    builder: ClassVar[str] = ""
 
     @staticmethod
     def schema_for(data: Mapping[str, Any]) -> type:
@@ -180,6 +184,7 @@ class TrajectoryBaseConfig:
 class TrajectoryConfig(TrajectoryBaseConfig):
     """Figure-eight (56)/(57) with the preparatory phase of §11.3 (``traj=slow|fast|fast_feasible``)."""
 
+    builder: ClassVar[str] = "cable_yaw.scenario.figure_eight:FigureEight.from_config"
     kind: str = "figure_eight"
     name: str = "slow"  # label: "slow" (56) | "fast" (57) | "fast_feasible"
     period: float = 20.0  # T, s (20 slow, 10 fast)
@@ -200,6 +205,7 @@ class WaypointsConfig(TrajectoryBaseConfig):
     the attitude feed-forward (58) needs is continuous); held at the last point after the last
     time. Generic preparation before it: ascent to the first point, hover."""
 
+    builder: ClassVar[str] = "cable_yaw.scenario.waypoints:WaypointPath.from_config"
     kind: str = "waypoints"
     name: str = "waypoints"
     # inertial [x, y, z] m, e3 down (z = -altitude < 0); at least 2, one per time
@@ -225,6 +231,7 @@ class StepConfig(TrajectoryBaseConfig):
     t = 0 the hover point moves by ``size`` along ``direction`` with the septic smoothstep S7
     over ``rise_time`` (C^3). Generic preparation before it: ascent, hover."""
 
+    builder: ClassVar[str] = "cable_yaw.scenario.step:HoverStep.from_config"
     kind: str = "step"
     name: str = "step"
     position: Any = field(default_factory=lambda: [0.0, 0.0, -1.0])  # hover point, inertial m, z < 0
@@ -244,13 +251,44 @@ TRAJECTORY_SCHEMAS: dict[str, type] = {
 }
 
 
+PAPER_VIEWPOINTS = ((-6.0, 0.0), (0.0, 2.0), (0.0, -2.0), (6.0, 0.0))  # n = 4 (Q19 assumption)
+VIEWPOINT_RADIUS = 6.0  # m: the paper's outer viewpoints' distance from the origin
+
+
+def default_viewpoints(n: int) -> list[list[float]]:
+    """The default heading viewpoints V_i (n, 2), inertial x, y in m: n = 4 the paper's
+    :data:`PAPER_VIEWPOINTS`; any other n evenly spread on the circle of radius
+    :data:`VIEWPOINT_RADIUS` about the origin, V_i = r (cos t_i, sin t_i), t_i = pi + 2 pi i / n
+    (quadrotor 1 looks towards -x, as with the paper's points), rounded to 1e-9 m."""
+    if n == 4:
+        return [list(p) for p in PAPER_VIEWPOINTS]
+    t = [math.pi + 2.0 * math.pi * i / n for i in range(n)]
+    # rounded to 1e-9 m so the logged config reads cleanly (cos(pi/2) is 6e-17, not 0)
+    return [
+        [round(VIEWPOINT_RADIUS * math.cos(a), 9) + 0.0, round(VIEWPOINT_RADIUS * math.sin(a), 9) + 0.0]
+        for a in t
+    ]
+
+
+def _config_n(plant: PlantConfig) -> int | None:
+    """The number of quadrotors a plant config asks for (as params.make_plant_params reads it),
+    or None where it is not a valid count (the validation then names the field)."""
+    n, rho = plant.n_quadrotors, plant.attachment_points
+    if n is None:
+        if rho is None:
+            return 4
+        return len(rho) if isinstance(rho, list | tuple) else None
+    return n if isinstance(n, int) and not isinstance(n, bool) and n >= 1 else None
+
+
 @dataclass
 class HeadingConfig:
     """Heading commands b1d (§11.4): along the payload heading until the yaw switch, then toward
     each quadrotor's viewpoint."""
 
-    # V_i (x, y) in m, inertial; one per quadrotor (Q19 assumption: Figure 5 is not available)
-    viewpoints: Any = field(default_factory=lambda: [[-6.0, 0.0], [0.0, 2.0], [0.0, -2.0], [6.0, 0.0]])
+    # V_i (x, y) in m, inertial; one per quadrotor (Q19 assumption: Figure 5 is not available).
+    # None: default_viewpoints(n) for the run's n (RunConfig fills it in, so the log holds the points)
+    viewpoints: Any = None
     mode: HeadingMode = HeadingMode.viewpoint  # "viewpoint" (§11.4) | "fixed" (yaw held)
     fixed_yaw_deg: Any = None  # heading.mode=fixed: yaw (deg, inertial); None: the payload's initial heading
     viewpoint_from: ViewpointFrom = ViewpointFrom.actual  # Q20: quadrotor position used: "actual" | "desired"
@@ -308,6 +346,14 @@ class RunConfig:
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+
+    def __post_init__(self) -> None:
+        # the default viewpoints for this run's n (n = 4: the paper's), so that the run and its
+        # logged config hold the points it uses (a copy: the given HeadingConfig is not changed)
+        if isinstance(self.heading, HeadingConfig) and self.heading.viewpoints is None:
+            n = _config_n(self.plant) if isinstance(self.plant, PlantConfig) else None
+            if n is not None:
+                self.heading = dataclasses.replace(self.heading, viewpoints=default_viewpoints(n))
 
 
 @functools.cache

@@ -58,8 +58,9 @@ def _schema_type(field: str):
     cls = RunConfig
     *path, last = field.split(".")
     for p in path:
-        # traj is a family of schemas: its choice fields (prep) belong to the figure-eight's
-        cls = cf.TrajectoryConfig if (cls, p) == (RunConfig, "traj") else typing.get_type_hints(cls)[p]
+        cls = typing.get_type_hints(cls)[p]
+        if hasattr(cls, "schema_for"):  # the trajectory family: the default (figure-eight) schema
+            cls = cls.schema_for({})
     return typing.get_type_hints(cls)[last]
 
 
