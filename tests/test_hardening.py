@@ -197,6 +197,40 @@ def test_ctrl_c_while_the_log_is_written_keeps_the_log_and_exits_130(tmp_path, m
         assert not (out / "1").exists() or not (out / "1" / "run.h5").exists()  # the sweep stopped
 
 
+SLOW_ASSEMBLY = """
+import sys, time
+from pathlib import Path
+from cable_yaw.sim import runner
+real = runner.assemble_datasets
+marker = Path(sys.argv[1])
+def slow(*args):
+    marker.touch()  # the loop has ended, the log is not yet written: Ctrl-C arrives now
+    time.sleep(3.0)
+    return real(*args)
+runner.assemble_datasets = slow
+from cable_yaw.cli import main
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+def test_ctrl_c_between_the_loop_and_the_log_keeps_the_run(tmp_path):
+    """The window between the end of the simulation loop and the writing of the log (assembling
+    the datasets, closing the progress bar) is part of the critical section: a Ctrl-C there keeps
+    the finished run and exits 130."""
+    marker, out = tmp_path / "assembling", tmp_path / "out"
+    script = tmp_path / "slow_assembly.py"
+    script.write_text(SLOW_ASSEMBLY)
+    proc = popen(str(script), str(marker), "run", *SHORT, f"hydra.run.dir={out}")
+    wait_for(marker.exists, proc)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err[-3000:]
+    assert "Traceback" not in err, err[-3000:]
+    log = load_run(out / "run.h5")
+    assert log.attrs["status"] in ("completed", "diverged")
+    assert json.loads((out / "metrics.json").read_text())["status"] == log.attrs["status"]
+
+
 def test_stale_temporaries_are_removed_and_a_live_process_s_are_kept(tmp_path):
     out = tmp_path / "run"
     out.mkdir()

@@ -8,6 +8,7 @@ simulated or written, and :func:`simulate` runs it. :func:`run` also writes ``ru
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import errno
 import fcntl
@@ -144,9 +145,15 @@ def initial_state(pp: Prepared) -> np.ndarray:
     return hover_state(pp.P, x0=np.asarray(pp.TP.start_position(), dtype=float))
 
 
-def simulate(pp: Prepared, progress: Callable[[float, float], None] | None = None) -> RunResult:
+def simulate(
+    pp: Prepared,
+    progress: Callable[[float, float], None] | None = None,
+    after_loop: Callable[[], None] | None = None,
+) -> RunResult:
     """Run the closed loop. ``progress(t_sim, t_total)`` is called between chunks (simulated
-    seconds since tau = 0). Ctrl-C stops the run between chunks with status ``interrupted``."""
+    seconds since tau = 0). Ctrl-C stops the run between chunks with status ``interrupted``.
+    ``after_loop()`` is called as soon as the loop has ended (:func:`run` enters its critical
+    section there, so that a Ctrl-C from then on cannot lose what was simulated)."""
     P, S = pp.P, pp.S
     ref = build_reference_table(pp.TP, S.h, pp.C.coop_every, pp.n_steps)
     M = RunModel(P, S, pp.C, ref, pp.HP, pp.DP, pp.limits, pp.log_every)
@@ -164,6 +171,8 @@ def simulate(pp: Prepared, progress: Callable[[float, float], None] | None = Non
                 progress(s * S.h, pp.n_steps * S.h)
     except KeyboardInterrupt:
         interrupted = True
+    if after_loop is not None:
+        after_loop()
     wall = time.perf_counter() - t0
     if interrupted:
         st, why = "interrupted", "interrupted by the user (Ctrl-C)"
@@ -429,8 +438,8 @@ def run(
     The folder is locked for the whole run (:func:`lock_run_dir`; another process's run there
     raises :class:`RunDirBusy`), the temporaries a killed process left there are removed, and the
     run is refused before anything is allocated if its log cannot fit (:func:`check_run_size`).
-    Computing the metrics and writing the files is a critical section: Ctrl-C there is held back
-    until both files are written, then raised as :class:`RunInterrupted` (the log keeps the status
+    From the end of the loop until both files are written is a critical section: Ctrl-C there
+    is held back until both files are written, then raised as :class:`RunInterrupted` (the log keeps the status
     of what was simulated: a finished run stays a result). ``warnings`` (e.g. an override given
     twice) are stored in the metrics.
 
@@ -441,26 +450,31 @@ def run(
     """
     from cable_yaw.analysis.report import print_run_summary, progress_bar
 
-    with lock_run_dir(out_dir) as out:
+    with lock_run_dir(out_dir) as out, contextlib.ExitStack() as critical:
         remove_stale_temporaries(out)
         check_prepared_size(pp, out)  # the disk may have filled since the command was checked
+        held: list[Callable[[], bool]] = []  # the critical section's "did Ctrl-C arrive?"
+
+        def enter_critical() -> None:  # from the end of the loop until both files are written
+            held.append(critical.enter_context(deferred_sigint()))
+
         if show:
             with progress_bar(f"{pp.cfg.controller.name} / {pp.cfg.traj.name}") as advance:
-                result = simulate(pp, advance)
+                result = simulate(pp, advance, after_loop=enter_critical)
         else:
-            result = simulate(pp)
+            result = simulate(pp, after_loop=enter_critical)
         if result.status == "interrupted" and result.datasets["time"].shape[0] == 0:
             raise KeyboardInterrupt  # Ctrl-C before the first sample: nothing to log, nothing written
-        with deferred_sigint() as interrupted:
-            if result.status == "diverged":
-                _infinities_as_nan(result)
-            finish(result, overrides, config_yaml)
-            if warnings:
-                result.metrics["warnings"] = list(warnings)
-            result.path = write_run(out / "run.h5", result.datasets, result.attrs, fsync=fsync)
-            write_json_atomic(out / "metrics.json", result.metrics, fsync=fsync)
+        if result.status == "diverged":
+            _infinities_as_nan(result)
+        finish(result, overrides, config_yaml)
+        if warnings:
+            result.metrics["warnings"] = list(warnings)
+        result.path = write_run(out / "run.h5", result.datasets, result.attrs, fsync=fsync)
+        write_json_atomic(out / "metrics.json", result.metrics, fsync=fsync)
+        critical.close()  # Ctrl-C is honoured again
         if show:
             print_run_summary(result.metrics, result.path)
-        if interrupted():
+        if held and held[0]():
             raise RunInterrupted(result)
     return result
