@@ -608,14 +608,15 @@ def _cmd_sweep_report(args: list[str]) -> int:
 
 def tables_jobs(extra: list[str]):
     """The runs behind the tables: {working, literal} allocation readings x {slow, fast,
-    fast_feasible} x {gc, dygc}, each composed from conf/ with the user's extra overrides."""
-    from cable_yaw.analysis.tables_job import READINGS, SCENARIOS
+    fast_feasible} x {gc, dygc, tilt_prioritized}, each composed from conf/ with the user's extra
+    overrides."""
+    from cable_yaw.analysis.tables_job import CONTROLLERS, READINGS, SCENARIOS
     from cable_yaw.sim.campaign import Job
 
     jobs = []
     for reading, reading_overrides in READINGS.items():
         for traj in SCENARIOS:
-            for ctrl in ("gc", "dygc"):
+            for ctrl in CONTROLLERS:
                 ov = [f"controller={ctrl}", f"traj={traj}", *reading_overrides, *extra]
                 jobs.append(Job(f"{reading}_{traj}_{ctrl}", compose(ov), ov))
     return jobs

@@ -93,23 +93,31 @@ def test_printed_tables_equal_tables_rebuilt_from_the_four_logs(tmp_path):
     """The tables job builds its tables from the logs; rebuilding them from the four HDF5 files
     alone gives the same cells (a tiny campaign: short runs, working reading)."""
     from cable_yaw import compose
-    from cable_yaw.analysis.tables_job import build_tables
+    from cable_yaw.analysis.tables_job import CONTROLLERS, EXTRA_COLUMNS, build_tables
     from cable_yaw.sim.campaign import Job, run_campaign
 
     jobs = []
     for traj in ("slow", "fast", "fast_feasible"):
-        for ctrl in ("gc", "dygc"):
+        for ctrl in CONTROLLERS:
             ov = [f"controller={ctrl}", f"traj={traj}", "sim.t_end=1"]
             jobs.append(Job(f"working_{traj}_{ctrl}", compose(ov), ov))
     results = run_campaign(jobs, tmp_path)
     tables = build_tables(results, readings=("working",))
+    label = EXTRA_COLUMNS["tilt_prioritized"]
     for traj, paper in (("slow", TABLE5_SLOW), ("fast", TABLE6_FAST)):
+        run = {c: results[f"working_{traj}_{c}"].path for c in CONTROLLERS}
         rebuilt = comparison_from_logs(
-            results[f"working_{traj}_gc"].path, results[f"working_{traj}_dygc"].path, paper, "t", "n"
+            run["gc"], run["dygc"], paper, "t", "n", {label: run["tilt_prioritized"]}
         )
         assert rebuilt.cells == tables[f"{traj}_working"].cells
+        # the extra column sits after the improvement and before the paper's columns, and holds
+        # the tilt-prioritized run's own metrics
+        assert tables[f"{traj}_working"].header[5] == label
+        alone = comparison_from_logs(run["tilt_prioritized"], run["dygc"], paper, "t", "n")
+        assert [row[5] for row in rebuilt.cells] == [row[2] for row in alone.cells]
     slow = {row[1]: row for row in tables["slow_working"].cells}
     assert isinstance(slow["Z"][2], float) and isinstance(slow["Z"][3], float)
+    assert isinstance(slow["Z"][5], float)
     assert str(tables["fast_working"].cells[0][2]).startswith("diverged at t = ")
 
 

@@ -3,7 +3,8 @@
 Rows and order follow the paper: payload position RMSE X/Y/Z [m], payload attitude RMSE
 tilt/heading [deg], quadrotor attitude RMSE Q1..Qn tilt/heading [deg], cable swing of the worst
 cable RMS/max [deg]. Columns: Conventional (GC), Proposed (DYGC), Improvement [%] =
-(GC - DYGC)/GC x 100, then the paper's three columns. A diverged run shows "diverged at t = ... s"
+(GC - DYGC)/GC x 100, further controllers that are not in the paper (the tilt-prioritized one),
+then the paper's three columns. A diverged run shows "diverged at t = ... s"
 in its column instead of numbers.
 """
 
@@ -98,17 +99,23 @@ def comparison(
     title: str,
     note: str,
     n: int = 4,
+    others: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> ComparisonTable:
-    """The table for one scenario from the GC and DYGC metrics (dicts of metrics.json)."""
-    header = ["Section", "Component", "Conventional", "Proposed", "Improvement [%]"]
+    """The table for one scenario from the GC and DYGC metrics (dicts of metrics.json).
+    ``others``: column label -> metrics of further controllers (not in the paper), shown after
+    the improvement column."""
+    others = dict(others or {})
+    header = ["Section", "Component", "Conventional", "Proposed", "Improvement [%]", *others]
     if paper is not None:
         header += ["Paper: Conventional", "Paper: Proposed", "Paper: Improvement [%]"]
     gc_text, dygc_text = _status_text(gc), _status_text(dygc)
+    other_text = {k: _status_text(m) for k, m in others.items()}
     cells = []
     for row in table_rows(n):
         g = None if gc_text else _value(gc, row)
         d = None if dygc_text else _value(dygc, row)
         line = [row.section, row.component, gc_text or g, dygc_text or d, improvement(g, d)]
+        line += [other_text[k] or _value(m, row) for k, m in others.items()]
         if paper is not None:
             line += list(paper.get(row.key, (None, None, None)))
         cells.append(line)
@@ -116,14 +123,21 @@ def comparison(
 
 
 def comparison_from_logs(
-    gc_log: str | Path, dygc_log: str | Path, paper, title: str, note: str
+    gc_log: str | Path,
+    dygc_log: str | Path,
+    paper,
+    title: str,
+    note: str,
+    other_logs: Mapping[str, str | Path] | None = None,
 ) -> ComparisonTable:
-    """As :func:`comparison`, recomputing the metrics from the two HDF5 logs alone."""
+    """As :func:`comparison`, recomputing the metrics from the HDF5 logs alone (``other_logs``:
+    column label -> log of a further controller)."""
     g, d = load_run(gc_log), load_run(dygc_log)
     mg, md = compute_metrics(g), compute_metrics(d)
+    others = {label: compute_metrics(load_run(path)) for label, path in (other_logs or {}).items()}
     w0, w1 = mg["eval_window"]
     note = f"{note} RMS over t in [{w0:g}, {w1:g}] s after the yaw switch."
-    return comparison(mg, md, paper, title, note, n=g.n)
+    return comparison(mg, md, paper, title, note, n=g.n, others=others)
 
 
 # ---- renderers ---------------------------------------------------------------------------------

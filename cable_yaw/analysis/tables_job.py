@@ -34,6 +34,9 @@ READING_NOTES = {
     "literal": "Allocation reading: the paper's literal per-rotor clipping, no anti-windup.",
 }
 SCENARIOS = ("slow", "fast", "fast_feasible")
+# the paper's two controllers, then the columns that are ours (label of the column)
+CONTROLLERS = ("gc", "dygc", "tilt_prioritized")
+EXTRA_COLUMNS = {"tilt_prioritized": "Tilt-prioritized (not in the paper)"}
 TITLES = {
     "slow": ("Table 5 — slow figure-eight (56), T = 20 s", TABLE5_SLOW),
     "fast": ("Table 6 — fast figure-eight (57), T = 10 s", TABLE6_FAST),
@@ -65,8 +68,13 @@ def build_tables(
             title, paper = TITLES[traj]
             title += extra_label(list(extra or []))
             gc, dygc = results[f"{reading}_{traj}_gc"].path, results[f"{reading}_{traj}_dygc"].path
+            others = {
+                label: results[f"{reading}_{traj}_{ctrl}"].path
+                for ctrl, label in EXTRA_COLUMNS.items()
+                if f"{reading}_{traj}_{ctrl}" in results
+            }
             note = f"{READING_NOTES[reading]} {COMMON_NOTE}"
-            tables[f"{traj}_{reading}"] = comparison_from_logs(gc, dygc, paper, title, note)
+            tables[f"{traj}_{reading}"] = comparison_from_logs(gc, dygc, paper, title, note, others)
     return tables
 
 

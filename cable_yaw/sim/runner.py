@@ -439,9 +439,9 @@ def run(
     raises :class:`RunDirBusy`), the temporaries a killed process left there are removed, and the
     run is refused before anything is allocated if its log cannot fit (:func:`check_run_size`).
     From the end of the loop until both files are written is a critical section: Ctrl-C there
-    is held back until both files are written, then raised as :class:`RunInterrupted` (the log keeps the status
-    of what was simulated: a finished run stays a result). ``warnings`` (e.g. an override given
-    twice) are stored in the metrics.
+    is held back until both files are written, then raised as :class:`RunInterrupted` (the log
+    keeps the status of what was simulated: a finished run stays a result). ``warnings`` (e.g.
+    an override given twice) are stored in the metrics.
 
     With ``show`` a rich progress bar runs in simulated seconds and a table of the metrics is
     printed at the end. ``fsync=False`` skips flushing the files to disk before the rename (they
