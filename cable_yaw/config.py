@@ -37,6 +37,8 @@ AttitudeIntegral = R.ATTITUDE_INTEGRAL.enum
 PrepMode = R.PREP_MODES.enum
 HeadingMode = R.HEADING_MODES.enum
 ViewpointFrom = R.VIEWPOINT_FROM.enum
+LogForm = R.LOG_FORMS.enum
+LogDtype = R.LOG_DTYPES.enum
 
 PLANT_MODELS = R.PLANT_MODELS.names
 INTEGRATORS = R.INTEGRATORS.names
@@ -289,6 +291,11 @@ class SimConfig:
     attitude_hz: float = 500.0  # Q2 reading (paper-literal: 100)
     integrator: IntegratorConfig = field(default_factory=IntegratorConfig)
     divergence: DivergenceConfig = field(default_factory=DivergenceConfig)
+    # What run.h5 holds (docs/RUNLOG.md, "Log forms"); the simulation and the metrics (computed
+    # from the float64 samples at log_hz before anything is decimated or cast) do not depend on it.
+    log: LogForm = LogForm.full  # "full" (every dataset at log_hz) | "summary" (sweeps: metrics' inputs)
+    log_dtype: LogDtype = LogDtype.float64  # "float64" | "float32" (time and tau stay float64)
+    summary_hz: float = 10.0  # samples per second of a summary log (divides log_hz)
 
 
 @dataclass

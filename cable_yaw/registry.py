@@ -202,3 +202,15 @@ VIEWPOINT_FROM = registry(
     ("actual", 0, "the actual quadrotor position (Q20 reading)"),
     ("desired", 1, "the desired quadrotor position"),
 )  # fmt: skip
+
+# ---- run log (sim.log, sim.log_dtype): what run.h5 holds; no kernel sees these ----------------
+LOG_FORMS = registry(
+    "sim.log", "LogForm",
+    ("full", 0, "every dataset of the log schema at sim.log_hz (docs/RUNLOG.md)"),
+    ("summary", 1, "the metrics' inputs at sim.summary_hz and the full-rate metrics (sweeps)"),
+)  # fmt: skip
+LOG_DTYPES = registry(
+    "sim.log_dtype", "LogDtype",
+    ("float64", 0, "datasets stored as float64"),
+    ("float32", 1, "datasets stored as float32 (time and tau stay float64); metrics from float64"),
+)  # fmt: skip

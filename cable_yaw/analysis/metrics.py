@@ -81,7 +81,21 @@ def compute_metrics(
     samples in which any rotor command is within 1e-9 N of 0 or of f_max =
     ``plant.rotor_thrust_max``, default 4.0 N), ``samples_in_window``. Values that need window
     samples are ``None`` (lists of ``None``) when the window holds none.
+
+    A summary or float32 log (root attribute ``metrics``) gives the metrics it stores, computed
+    from the float64 samples at ``sim.log_hz`` before the log was decimated or cast: exactly what
+    the run printed. Another window is computed from a float32 full log's samples; a summary log
+    does not hold the full-rate samples it needs (RunLogError).
     """
+    if isinstance(source, RunLog) and "metrics" in source.attrs:
+        stored = dict(source.attrs["metrics"])
+        if window is None or [float(w) for w in window] == [float(w) for w in stored["eval_window"]]:
+            return stored
+        if source.form == "summary":
+            raise RunLogError(
+                f"{source.path}: a summary log holds the metrics of its window {stored['eval_window']} only;"
+                " another window needs a full log (sim.log=full)"
+            )
     if isinstance(source, RunLog):
         attrs = source.attrs
 

@@ -147,6 +147,24 @@ SCHEMA: tuple[DatasetSpec, ...] = (
 SCHEMA_BY_PATH: dict[str, DatasetSpec] = {s.path: s for s in SCHEMA}
 ERROR_PATHS: tuple[str, ...] = tuple(s.path for s in SCHEMA if s.path.startswith("errors/"))
 
+#: The log forms (``sim.log``): ``full`` holds every dataset of :data:`SCHEMA`; ``summary`` only
+#: :data:`SUMMARY_PATHS` (the time axes and what cable_yaw.analysis.metrics.compute_metrics reads),
+#: decimated, with the metrics of the full-rate samples as the root attribute ``metrics``.
+LOG_FORMS = ("full", "summary")
+#: The storage types (``sim.log_dtype``); :data:`TIME_PATHS` are float64 in every log.
+LOG_DTYPES = ("float64", "float32")
+TIME_PATHS = ("time", "tau")
+SUMMARY_PATHS: tuple[str, ...] = (
+    "time", "tau", "cables/tension", "quadrotors/rotor_thrust_command", *ERROR_PATHS,
+)  # fmt: skip
+FORM_PATHS: dict[str, tuple[str, ...]] = {"full": tuple(s.path for s in SCHEMA), "summary": SUMMARY_PATHS}
+
+
+def stores_metrics(log_form: str, log_dtype: str) -> bool:
+    """Whether a log of this form and dtype carries the root attribute ``metrics``: exactly when
+    its samples cannot reproduce the run's metrics bit for bit (decimated, or cast to float32)."""
+    return log_form != "full" or log_dtype != "float64"
+
 
 @dataclass(frozen=True)
 class AttrSpec:
@@ -177,7 +195,16 @@ ROOT_ATTRIBUTES: tuple[AttrSpec, ...] = (
     AttrSpec("masses", ("n+1",), "kg", "[m0, m1, ..., mn]"),
     AttrSpec("inertias", ("n+1", 3, 3), "kg m^2", "[J0, J1, ..., Jn], each in its own body frame"),
 )
-ROOT_ATTRIBUTES_BY_NAME: dict[str, AttrSpec] = {a.name: a for a in ROOT_ATTRIBUTES}
+#: Root attributes that describe the log's form (docs/RUNLOG.md, "Log forms"). Every log this
+#: version writes has ``log_form``, ``log_dtype`` and ``sample_hz``; a log without them (written
+#: before) is a full float64 log; ``metrics`` is present exactly in a summary log.
+OPTIONAL_ROOT_ATTRIBUTES: tuple[AttrSpec, ...] = (
+    AttrSpec("log_form", "str", "", "full | summary (absent: full)"),
+    AttrSpec("log_dtype", "str", "", "float64 | float32: storage type of the datasets but time, tau (absent: float64)"),
+    AttrSpec("sample_hz", "float", "Hz", "samples per second of the stored datasets"),
+    AttrSpec("metrics", "json_dict", "", "summary or float32 logs: the run's metrics (JSON), from the float64 samples at sim.log_hz"),
+)  # fmt: skip
+ROOT_ATTRIBUTES_BY_NAME: dict[str, AttrSpec] = {a.name: a for a in (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES)}
 
 
 def schema_markdown() -> str:
@@ -288,7 +315,9 @@ def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, An
     stored: dict[str, Any] = {}
     parsed: dict[str, Any] = {}
 
-    for a in ROOT_ATTRIBUTES:
+    for a in (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES):
+        if a.name not in attrs:
+            continue
         value = attrs[a.name]
         if a.kind == "str":
             stored[a.name] = parsed[a.name] = _check_str(a.name, value)
@@ -334,7 +363,30 @@ def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, An
             if not isinstance(value, list) or not all(isinstance(s, str) for s in value):
                 raise RunLogError("root attribute 'overrides' must be a list of strings")
             stored[a.name], parsed[a.name] = json.dumps(value), value
+        elif a.kind == "json_dict":
+            if isinstance(value, str | bytes):
+                try:
+                    value = json.loads(_check_str(a.name, value))
+                except json.JSONDecodeError as exc:
+                    raise RunLogError(f"root attribute '{a.name}' is not valid JSON: {_one_line(exc)}") from None
+            if not isinstance(value, Mapping):
+                raise RunLogError(f"root attribute '{a.name}' must be a JSON object")
+            value = _jsonable(value)
+            stored[a.name], parsed[a.name] = json.dumps(value, allow_nan=False), value
 
+    parsed.setdefault("log_form", "full")
+    parsed.setdefault("log_dtype", "float64")
+    if parsed["log_form"] not in LOG_FORMS:
+        raise RunLogError(f"root attribute 'log_form' is {parsed['log_form']!r}, expected one of {LOG_FORMS}")
+    if parsed["log_dtype"] not in LOG_DTYPES:
+        raise RunLogError(f"root attribute 'log_dtype' is {parsed['log_dtype']!r}, expected one of {LOG_DTYPES}")
+    if "sample_hz" in parsed and not parsed["sample_hz"] > 0:
+        raise RunLogError(f"root attribute 'sample_hz' must be > 0, got {parsed['sample_hz']!r}")
+    if ("metrics" in parsed) != stores_metrics(parsed["log_form"], parsed["log_dtype"]):
+        raise RunLogError(
+            "root attribute 'metrics' belongs to a summary or float32 log (whose samples cannot give"
+            " the run's metrics exactly) and only there"
+        )
     if parsed["schema"] != SCHEMA_ID:
         raise RunLogError(f"root attribute 'schema' is {parsed['schema']!r}, expected {SCHEMA_ID!r}")
     try:
@@ -361,15 +413,22 @@ def _normalise_key(key: str) -> str:
     return key[1:] if key.startswith("/") else key
 
 
-def _check_datasets(datasets: Mapping[str, Any], n: int, status: str) -> dict[str, np.ndarray]:
-    """Validate the datasets against SCHEMA. Returns C-contiguous float64 arrays in SCHEMA order."""
+def _check_datasets(
+    datasets: Mapping[str, Any], n: int, status: str, form: str = "full"
+) -> dict[str, np.ndarray]:
+    """Validate the datasets against SCHEMA, those of the log form ``form`` (:data:`FORM_PATHS`)
+    exactly. Returns C-contiguous float64 arrays in SCHEMA order."""
     data: dict[str, Any] = {}
     for key, value in datasets.items():
         data[_normalise_key(str(key))] = value
+    paths = FORM_PATHS[form]
     unknown = sorted(set(data) - set(SCHEMA_BY_PATH))
     if unknown:
         raise RunLogError(f"unknown dataset(s): {', '.join(unknown)}")
-    missing = [s.path for s in SCHEMA if s.path not in data]
+    foreign = [p for p in data if p not in paths]
+    if foreign:
+        raise RunLogError(f"a {form} log holds no dataset(s) {', '.join(foreign[:6])}")
+    missing = [p for p in paths if p not in data]
     if missing:
         shown = ", ".join(missing[:6]) + (f" (+{len(missing) - 6} more)" if len(missing) > 6 else "")
         raise RunLogError(f"missing dataset(s): {shown}")
@@ -377,6 +436,8 @@ def _check_datasets(datasets: Mapping[str, Any], n: int, status: str) -> dict[st
     out: dict[str, np.ndarray] = {}
     N = -1
     for spec in SCHEMA:
+        if spec.path not in paths:
+            continue
         raw = np.asarray(data[spec.path])
         if raw.dtype.kind not in "biuf":
             raise RunLogError(f"dataset '{spec.path}' has dtype {raw.dtype}, expected a real number type")
@@ -478,6 +539,19 @@ def write_text_atomic(path: str | os.PathLike[str], text: str, *, fsync: bool = 
 # --------------------------------------------------------------------------------------------
 
 
+def summary_datasets(datasets: Mapping[str, Any], every: int) -> dict[str, np.ndarray]:
+    """The datasets of a summary log: :data:`SUMMARY_PATHS` of ``datasets`` (full-rate arrays
+    keyed by schema path, ``errors/*`` included), every ``every``-th sample from the first
+    (copies, so that the full-rate arrays can be freed)."""
+    if not isinstance(every, int | np.integer) or every < 1:
+        raise RunLogError(f"summary_datasets: every must be an integer >= 1, got {every!r}")
+    data = {_normalise_key(str(k)): v for k, v in datasets.items()}
+    missing = [p for p in SUMMARY_PATHS if p not in data]
+    if missing:
+        raise RunLogError(f"summary_datasets: missing dataset(s): {', '.join(missing)}")
+    return {p: np.ascontiguousarray(np.asarray(data[p])[::every]) for p in SUMMARY_PATHS}
+
+
 def _now_utc() -> str:
     return datetime.now(UTC).isoformat(timespec="seconds").replace("+00:00", "Z")
 
@@ -506,6 +580,12 @@ def write_run(
     ``overrides`` a list of strings or JSON text. Values must be finite; NaN (never infinity) is
     accepted when ``status`` is ``"diverged"``.
 
+    The optional attributes of :data:`OPTIONAL_ROOT_ATTRIBUTES` choose the form: ``log_form``
+    (default ``"full"``; ``"summary"`` takes exactly :data:`SUMMARY_PATHS`, see
+    :func:`summary_datasets`) and ``log_dtype`` (default ``"float64"``; ``"float32"`` stores
+    every dataset but ``time`` and ``tau`` as float32, refusing a value beyond its range); both
+    are written to the file. A summary or float32 log needs ``metrics`` (:func:`stores_metrics`).
+
     The file is written to ``.<name>.tmp-<pid>`` in the same directory and renamed onto ``path``;
     on any error the temporary file is removed and ``path`` is left as it was. ``compression`` is
     an h5py filter name (``None`` = contiguous, the default; ``"lzf"``, ``"gzip"``). The output
@@ -520,21 +600,34 @@ def write_run(
 
         attrs["cable_yaw_version"] = __version__
     attrs.setdefault("created", _now_utc())
+
+    attrs.setdefault("log_form", "full")
+    attrs.setdefault("log_dtype", "float64")
     stored, parsed = _check_attrs(attrs)
 
     datasets = {_normalise_key(str(k)): v for k, v in datasets.items()}
     if not any(p in datasets for p in ERROR_PATHS):
         datasets.update(compute_errors(datasets))
-    data = _check_datasets(datasets, parsed["n_quadrotors"], parsed["status"])
+    data = _check_datasets(datasets, parsed["n_quadrotors"], parsed["status"], parsed["log_form"])
+    if parsed["log_dtype"] == "float32":
+        for key, arr in data.items():
+            if key not in TIME_PATHS:
+                with np.errstate(over="ignore"):
+                    data[key] = arr.astype(np.float32)
+                if np.isinf(data[key]).any():
+                    raise RunLogError(f"dataset '{key}' holds values beyond the float32 range (log_dtype)")
     if compression not in (None, "lzf", "gzip"):
         raise RunLogError(f"compression must be None, 'lzf' or 'gzip', got {compression!r}")
 
     def write(tmp: Path) -> None:
         with h5py.File(tmp, "w", libver=_LIBVER) as f:
-            for a in ROOT_ATTRIBUTES:
-                f.attrs[a.name] = stored[a.name]
+            for a in (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES):
+                if a.name in stored:
+                    f.attrs[a.name] = stored[a.name]
             groups: dict[str, h5py.Group] = {"": f}
             for spec in SCHEMA:
+                if spec.path not in data:
+                    continue
                 group_name, _, name = spec.path.rpartition("/")
                 if group_name not in groups:
                     groups[group_name] = _create_group(f, group_name)
@@ -595,8 +688,18 @@ class RunLog:
             raise KeyError(f"no dataset {name!r} in schema {SCHEMA_ID}")
         return SCHEMA_BY_PATH[key]
 
+    @property
+    def form(self) -> str:
+        """``full`` or ``summary`` (root attribute ``log_form``)."""
+        return str(self.attrs["log_form"])
+
     def __getitem__(self, name: str) -> np.ndarray:
-        return self._data[self._spec(name).path]
+        path = self._spec(name).path
+        if path not in self._data:
+            raise KeyError(
+                f"{path!r} is not in this {self.form} log (it holds {', '.join(self._data)}); run with sim.log=full"
+            )
+        return self._data[path]
 
     def __contains__(self, name: object) -> bool:
         return isinstance(name, str) and _normalise_key(name) in self._data
@@ -673,7 +776,7 @@ def _check_declared_sizes(f: h5py.File, n: int) -> None:
     for spec in SCHEMA:
         ds = f.get(spec.path)
         if not isinstance(ds, h5py.Dataset):
-            continue  # reported as missing by the reader
+            continue  # reported as missing (or foreign to the form) by the reader
         expected = spec.expected_shape(N, n)
         if tuple(ds.shape) != expected:
             raise RunLogError(
@@ -705,13 +808,21 @@ def load_run(path: str | os.PathLike[str]) -> RunLog:
                 raise RunLogError(f"schema attribute is {schema!r}, expected {SCHEMA_ID!r}")
             _, parsed = _check_attrs(raw_attrs)
             _check_declared_sizes(f, parsed["n_quadrotors"])
+            form, stored_dtype = parsed["log_form"], np.dtype(parsed["log_dtype"])
             raw: dict[str, np.ndarray] = {}
             for spec in SCHEMA:
+                if spec.path not in FORM_PATHS[form]:
+                    if spec.path in f:
+                        raise RunLogError(f"a {form} log holds no dataset '{spec.path}'")
+                    continue
                 if spec.path not in f:
                     raise RunLogError(f"missing dataset '{spec.path}'")
                 ds = f[spec.path]
                 if not isinstance(ds, h5py.Dataset):
                     raise RunLogError(f"'{spec.path}' is not a dataset")
+                want = np.dtype(np.float64) if spec.path in TIME_PATHS else stored_dtype
+                if ds.dtype != want:
+                    raise RunLogError(f"dataset '{spec.path}' is stored as {ds.dtype}, expected {want} (log_dtype)")
                 for attr in ("units", "frame"):
                     got = _attr_value(ds.attrs.get(attr))
                     if got != getattr(spec, attr):
@@ -728,7 +839,7 @@ def load_run(path: str | os.PathLike[str]) -> RunLog:
             f.visititems(_collect)
             if extra:
                 raise RunLogError(f"unknown dataset(s): {', '.join(sorted(extra))}")
-        data = _check_datasets(raw, parsed["n_quadrotors"], parsed["status"])
+        data = _check_datasets(raw, parsed["n_quadrotors"], parsed["status"], form)
     except RunLogError as exc:
         raise RunLogError(f"{path}: invalid run log: {exc}") from None
     except FileNotFoundError:

@@ -32,10 +32,15 @@ from cable_yaw.analysis.metrics import compute_metrics
 from cable_yaw.config import RunConfig, plain
 from cable_yaw.control.params import ControlParams, make_control_params
 from cable_yaw.control.state import make_ctrl_state
+from cable_yaw import registry as R
 from cable_yaw.io.runlog import (
-    SCHEMA,
+    FORM_PATHS,
+    SCHEMA_BY_PATH,
+    TIME_PATHS,
     available_memory,
     compute_errors,
+    stores_metrics,
+    summary_datasets,
     write_json_atomic,
     write_run,
     yaml_dump,
@@ -57,6 +62,7 @@ from cable_yaw.sim.closed_loop import (
     run_chunk,
 )
 from cable_yaw.sim.integrator import make_workspace
+from cable_yaw.validate import choice as _choice
 from cable_yaw.validate import fail as _fail
 from cable_yaw.validate import positive as _positive
 
@@ -78,6 +84,9 @@ class Prepared:
     log_every: int
     n_steps: int
     window: tuple[float, float]
+    log_form: int = 0  # registry.LOG_FORMS id (sim.log)
+    log_dtype: int = 0  # registry.LOG_DTYPES id (sim.log_dtype)
+    summary_every: int = 1  # full-rate samples per summary sample (sim.log_hz / sim.summary_hz)
 
 
 @dataclass
@@ -134,7 +143,36 @@ def prepare(cfg: RunConfig) -> Prepared:
         )
     n_steps = int(round((TP.tau0 + t_end) / S.h))
     check_table_size(n_steps, C.coop_every, cfg.sim.t_end, cfg.sim.cooperative_hz)
-    return Prepared(cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window)
+    log_form, log_dtype, summary_every = _log_choices(cfg)
+    return Prepared(
+        cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window, log_form, log_dtype, summary_every
+    )
+
+
+def _log_choices(cfg: RunConfig) -> tuple[int, int, int]:
+    """The log form and dtype ids and the summary decimation (sim.log_hz / sim.summary_hz, an
+    integer >= 1: a summary sample is a full-rate sample). Raises ParameterError."""
+    form = _choice("sim.log", cfg.sim.log, R.LOG_FORMS)
+    dtype = _choice("sim.log_dtype", cfg.sim.log_dtype, R.LOG_DTYPES)
+    summary_hz = _positive("sim.summary_hz", cfg.sim.summary_hz, "Hz")
+    every = 1
+    if form == R.LOG_FORMS.id("summary"):
+        log_hz = _positive("sim.log_hz", cfg.sim.log_hz, "Hz")
+        ratio = log_hz / summary_hz
+        every = int(round(ratio))
+        if every < 1 or abs(ratio - every) > 1e-9 * ratio:
+            _fail("sim.summary_hz", cfg.sim.summary_hz, f"must divide sim.log_hz = {log_hz:g} Hz")
+    return form, dtype, every
+
+
+def log_form_name(pp: Prepared) -> str:
+    """``full`` or ``summary``: what the run's run.h5 holds."""
+    return next(o.name for o in R.LOG_FORMS if o.id == pp.log_form)
+
+
+def log_dtype_name(pp: Prepared) -> str:
+    """``float64`` or ``float32``: the storage type of its datasets (time and tau: float64)."""
+    return next(o.name for o in R.LOG_DTYPES if o.id == pp.log_dtype)
 
 
 def initial_state(pp: Prepared) -> np.ndarray:
@@ -230,6 +268,9 @@ def root_attributes(result: RunResult, overrides: list[str], cfg_yaml: str) -> d
         "attachment_points": np.asarray(P.rho),
         "masses": np.concatenate([[P.m0], P.m]),
         "inertias": inertias,
+        "log_form": log_form_name(result.prepared),
+        "log_dtype": log_dtype_name(result.prepared),
+        "sample_hz": float(result.prepared.cfg.sim.log_hz) / result.prepared.summary_every,
     }
 
 
@@ -240,10 +281,20 @@ def finish(result: RunResult, overrides: list[str] | None = None, cfg_yaml: str 
     result.datasets.update(compute_errors(result.datasets))
     result.attrs = root_attributes(result, overrides, cfg_yaml)
     metrics = compute_metrics(result.datasets, result.prepared.window, attrs=result.attrs)
+    if stores_metrics(result.attrs["log_form"], result.attrs["log_dtype"]):  # what the log gives
+        result.attrs["metrics"] = dict(metrics)
     metrics["status_reason"] = result.status_reason
     metrics["wall_time_s"] = result.wall_time_s
     result.metrics = metrics
     return result
+
+
+def log_datasets(result: RunResult) -> dict[str, np.ndarray]:
+    """What the run's run.h5 stores (before the cast to sim.log_dtype, which the writer does):
+    every dataset (sim.log=full), or the summary's decimated metric inputs."""
+    if result.attrs.get("log_form", "full") == "summary":
+        return summary_datasets(result.datasets, result.prepared.summary_every)
+    return result.datasets
 
 
 # --------------------------------------------------------------------------------------------
@@ -268,9 +319,20 @@ class RunInterrupted(KeyboardInterrupt):
 
 
 @functools.lru_cache(maxsize=8)
-def log_values_per_sample(n: int) -> int:
-    """Float64 values per log sample for n quadrotors: every dataset of the log schema."""
-    return sum(math.prod(spec.expected_shape(1, n)) for spec in SCHEMA)
+def log_values_per_sample(n: int, form: str = "full", time_axes: bool = True) -> int:
+    """Values per log sample for n quadrotors in the datasets of the log form ``full`` or
+    ``summary`` (with or without the time axes ``time``, ``tau``)."""
+    paths = [p for p in FORM_PATHS[form] if time_axes or p not in TIME_PATHS]
+    return sum(math.prod(SCHEMA_BY_PATH[p].expected_shape(1, n)) for p in paths)
+
+
+def log_file_bytes(samples: int, n: int, form: str = "full", dtype: str = "float64", every: int = 1) -> int:
+    """The data bytes of a run.h5 of ``samples`` full-rate samples (n quadrotors): the samples
+    the form keeps (every ``every``-th for a summary), time and tau as float64, the other
+    datasets in ``dtype``. HDF5 metadata and the attributes add some kB."""
+    kept = -(-samples // every) if form == "summary" else samples
+    other = log_values_per_sample(n, form, time_axes=False)
+    return kept * (8 * len(TIME_PATHS) + other * np.dtype(dtype).itemsize)
 
 
 def _gb(nbytes: float) -> str:
@@ -279,10 +341,11 @@ def _gb(nbytes: float) -> str:
 
 def check_run_size(cfg: RunConfig, out_dir: str | Path | None = None) -> int:
     """Refuse a run whose duration cannot be simulated or whose log cannot fit, before anything
-    is allocated: the log buffers hold samples x values float64 (tau0 + sim.t_end s at sim.log_hz)
-    and need that much memory, and the log as much disk space in ``out_dir`` (its nearest existing
-    ancestor). Returns the log's size in bytes; raises ParameterError naming the field and the
-    numbers. Values that :func:`prepare` refuses are refused here with the same message."""
+    is allocated: the log buffers hold samples x values float64 (tau0 + sim.t_end s at sim.log_hz,
+    whatever the log form: the metrics are computed from them) and need that much memory; the log
+    file, of the form and dtype chosen (:func:`log_file_bytes`), needs its size of disk space in
+    ``out_dir`` (its nearest existing ancestor). Returns the file's data size in bytes; raises
+    ParameterError naming the field and the numbers. Values that :func:`prepare` refuses are refused here with the same message."""
     S = make_step_params(cfg.sim.integrator)
     TP = make_trajectory(cfg.traj)
     n = make_plant_params(cfg.plant).n
@@ -310,13 +373,18 @@ def _check_size(cfg: RunConfig, h: float, TP: Any, n: int, out_dir: str | Path |
         name = max(times, key=lambda k: times[k])
         _fail(name, times[name], f"the run would last {duration:g} s ({steps:g} steps): too long to simulate")
     samples = math.ceil(duration * log_hz) + 1
-    per_sample = log_values_per_sample(n) * 8
+    per_sample = log_values_per_sample(n) * 8  # the full-rate float64 buffers the metrics need
     need = samples * per_sample
     what = f"{samples:,} samples x {per_sample} B = {_gb(need)}"
     free = available_memory()
     if free is not None and need > free:
         _fail("sim.t_end", cfg.sim.t_end, f"the log needs {what} of memory, {_gb(free)} available; "
               "lower sim.t_end or sim.log_hz")  # fmt: skip
+    form, dtype, every = _log_choices(cfg)
+    form_name = next(o.name for o in R.LOG_FORMS if o.id == form)
+    dtype_name = next(o.name for o in R.LOG_DTYPES if o.id == dtype)
+    file_bytes = log_file_bytes(samples, n, form_name, dtype_name, every)
+    what = f"{_gb(file_bytes)} (sim.log={form_name}, sim.log_dtype={dtype_name})"
     if out_dir is not None:
         try:  # the nearest existing ancestor's file system
             p = Path(out_dir).absolute()
@@ -325,10 +393,10 @@ def _check_size(cfg: RunConfig, h: float, TP: Any, n: int, out_dir: str | Path |
             disk = shutil.disk_usage(p).free
         except OSError:  # e.g. a name too long: the caller's check of the folder says so
             disk = None
-        if disk is not None and need > disk:
+        if disk is not None and file_bytes > disk:
             _fail("sim.t_end", cfg.sim.t_end, f"the log needs {what} of disk, {_gb(disk)} free in {p}; "
-                  "lower sim.t_end or sim.log_hz")  # fmt: skip
-    return need
+                  "lower sim.t_end or sim.log_hz, or use sim.log=summary")  # fmt: skip
+    return file_bytes
 
 
 @contextmanager
@@ -404,15 +472,18 @@ def deferred_sigint() -> Iterator[Callable[[], bool]]:
 
 def _infinities_as_nan(result: RunResult) -> None:
     """A diverged run's state may overflow to +-inf; the log schema allows NaN (never inf) in a
-    diverged run, so infinities are stored as NaN and the reason says so."""
+    diverged run, so infinities are stored as NaN and the reason says so. With
+    sim.log_dtype=float32 the values beyond its range (which it would store as inf) too."""
+    limit = np.finfo(np.float32).max if result.prepared.log_dtype == R.LOG_DTYPES.id("float32") else np.inf
     hit = False
-    for arr in result.datasets.values():
-        bad = np.isinf(arr)
+    for path, arr in result.datasets.items():
+        bad = np.isinf(arr) if path in TIME_PATHS or limit == np.inf else np.abs(arr) > limit
         if bad.any():
             arr[bad] = np.nan
             hit = True
     if hit:
-        result.status_reason += " (infinite values stored as NaN)"
+        what = "infinite values" if limit == np.inf else "values beyond the float32 range"
+        result.status_reason += f" ({what} stored as NaN)"
 
 
 def run(
@@ -457,7 +528,7 @@ def run(
             finish(result, overrides, config_yaml)
             if warnings:
                 result.metrics["warnings"] = list(warnings)
-            result.path = write_run(out / "run.h5", result.datasets, result.attrs, fsync=fsync)
+            result.path = write_run(out / "run.h5", log_datasets(result), result.attrs, fsync=fsync)
             write_json_atomic(out / "metrics.json", result.metrics, fsync=fsync)
         if show:
             print_run_summary(result.metrics, result.path)
