@@ -200,11 +200,13 @@ ROOT_ATTRIBUTES: tuple[AttrSpec, ...] = (
 #: before) is a full float64 log; ``metrics`` is present exactly in a summary log.
 OPTIONAL_ROOT_ATTRIBUTES: tuple[AttrSpec, ...] = (
     AttrSpec("log_form", "str", "", "full | summary (absent: full)"),
-    AttrSpec("log_dtype", "str", "", "float64 | float32: storage type of the datasets but time, tau (absent: float64)"),
+    AttrSpec("log_dtype", "str", "", "float64 | float32: the datasets but time, tau (absent: float64)"),
     AttrSpec("sample_hz", "float", "Hz", "samples per second of the stored datasets"),
-    AttrSpec("metrics", "json_dict", "", "summary or float32 logs: the run's metrics (JSON), from the float64 samples at sim.log_hz"),
+    AttrSpec("metrics", "json_dict", "",
+             "summary or float32 logs: the run's metrics (JSON), from the float64 samples at sim.log_hz"),
 )  # fmt: skip
-ROOT_ATTRIBUTES_BY_NAME: dict[str, AttrSpec] = {a.name: a for a in (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES)}
+ALL_ROOT_ATTRIBUTES = (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES)
+ROOT_ATTRIBUTES_BY_NAME: dict[str, AttrSpec] = {a.name: a for a in ALL_ROOT_ATTRIBUTES}
 
 
 def schema_markdown() -> str:
@@ -315,7 +317,7 @@ def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, An
     stored: dict[str, Any] = {}
     parsed: dict[str, Any] = {}
 
-    for a in (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES):
+    for a in ALL_ROOT_ATTRIBUTES:
         if a.name not in attrs:
             continue
         value = attrs[a.name]
@@ -368,7 +370,8 @@ def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, An
                 try:
                     value = json.loads(_check_str(a.name, value))
                 except json.JSONDecodeError as exc:
-                    raise RunLogError(f"root attribute '{a.name}' is not valid JSON: {_one_line(exc)}") from None
+                    msg = f"root attribute '{a.name}' is not valid JSON: {_one_line(exc)}"
+                    raise RunLogError(msg) from None
             if not isinstance(value, Mapping):
                 raise RunLogError(f"root attribute '{a.name}' must be a JSON object")
             value = _jsonable(value)
@@ -379,7 +382,8 @@ def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, An
     if parsed["log_form"] not in LOG_FORMS:
         raise RunLogError(f"root attribute 'log_form' is {parsed['log_form']!r}, expected one of {LOG_FORMS}")
     if parsed["log_dtype"] not in LOG_DTYPES:
-        raise RunLogError(f"root attribute 'log_dtype' is {parsed['log_dtype']!r}, expected one of {LOG_DTYPES}")
+        got = parsed["log_dtype"]
+        raise RunLogError(f"root attribute 'log_dtype' is {got!r}, expected one of {LOG_DTYPES}")
     if "sample_hz" in parsed and not parsed["sample_hz"] > 0:
         raise RunLogError(f"root attribute 'sample_hz' must be > 0, got {parsed['sample_hz']!r}")
     if ("metrics" in parsed) != stores_metrics(parsed["log_form"], parsed["log_dtype"]):
@@ -621,7 +625,7 @@ def write_run(
 
     def write(tmp: Path) -> None:
         with h5py.File(tmp, "w", libver=_LIBVER) as f:
-            for a in (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES):
+            for a in ALL_ROOT_ATTRIBUTES:
                 if a.name in stored:
                     f.attrs[a.name] = stored[a.name]
             groups: dict[str, h5py.Group] = {"": f}
@@ -697,7 +701,8 @@ class RunLog:
         path = self._spec(name).path
         if path not in self._data:
             raise KeyError(
-                f"{path!r} is not in this {self.form} log (it holds {', '.join(self._data)}); run with sim.log=full"
+                f"{path!r} is not in this {self.form} log (it holds {', '.join(self._data)});"
+                " run with sim.log=full"
             )
         return self._data[path]
 
@@ -822,7 +827,8 @@ def load_run(path: str | os.PathLike[str]) -> RunLog:
                     raise RunLogError(f"'{spec.path}' is not a dataset")
                 want = np.dtype(np.float64) if spec.path in TIME_PATHS else stored_dtype
                 if ds.dtype != want:
-                    raise RunLogError(f"dataset '{spec.path}' is stored as {ds.dtype}, expected {want} (log_dtype)")
+                    msg = f"dataset '{spec.path}' is stored as {ds.dtype}, expected {want} (log_dtype)"
+                    raise RunLogError(msg)
                 for attr in ("units", "frame"):
                     got = _attr_value(ds.attrs.get(attr))
                     if got != getattr(spec, attr):

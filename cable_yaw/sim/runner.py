@@ -28,11 +28,11 @@ from typing import Any
 
 import numpy as np
 
+from cable_yaw import registry as R
 from cable_yaw.analysis.metrics import compute_metrics
 from cable_yaw.config import RunConfig, plain
 from cable_yaw.control.params import ControlParams, make_control_params
 from cable_yaw.control.state import make_ctrl_state
-from cable_yaw import registry as R
 from cable_yaw.io.runlog import (
     FORM_PATHS,
     SCHEMA_BY_PATH,
@@ -145,8 +145,9 @@ def prepare(cfg: RunConfig) -> Prepared:
     check_table_size(n_steps, C.coop_every, cfg.sim.t_end, cfg.sim.cooperative_hz)
     log_form, log_dtype, summary_every = _log_choices(cfg)
     return Prepared(
-        cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window, log_form, log_dtype, summary_every
-    )
+        cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window,
+        log_form, log_dtype, summary_every,
+    )  # fmt: skip
 
 
 def _log_choices(cfg: RunConfig) -> tuple[int, int, int]:
@@ -345,7 +346,8 @@ def check_run_size(cfg: RunConfig, out_dir: str | Path | None = None) -> int:
     whatever the log form: the metrics are computed from them) and need that much memory; the log
     file, of the form and dtype chosen (:func:`log_file_bytes`), needs its size of disk space in
     ``out_dir`` (its nearest existing ancestor). Returns the file's data size in bytes; raises
-    ParameterError naming the field and the numbers. Values that :func:`prepare` refuses are refused here with the same message."""
+    ParameterError naming the field and the numbers. Values that :func:`prepare` refuses are
+    refused here with the same message."""
     S = make_step_params(cfg.sim.integrator)
     TP = make_trajectory(cfg.traj)
     n = make_plant_params(cfg.plant).n
