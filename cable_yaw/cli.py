@@ -541,6 +541,10 @@ def _cmd_figures(args: list[str]) -> int:
         overrides, out = _split_out(args, "outputs/figures")
         _check_writable(str(out), "--out")
         extra = _table_overrides(overrides)
+        for o in extra:  # the figures plot time series: every dataset at the full rate
+            key, _, value = o.partition("=")
+            if key.lstrip("+~") == "sim.log" and value != "full":
+                raise UsageError(f"{_cut(o, 80)}: the figures plot time series and need sim.log=full")
         jobs, speed = _campaign_jobs(tables_jobs(extra)), _campaign_jobs(speed_sweep_jobs(compose, extra))
     except (UsageError, HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
         _error(_one_line(exc))
@@ -559,9 +563,14 @@ def _run_file(args: list[str], what: str) -> tuple[Path, Path | None]:
     from cable_yaw.io.runlog import RunLogError, load_run
 
     try:
-        load_run(path)
+        log = load_run(path)
     except (RunLogError, OSError) as exc:
         raise UsageError(_one_line(exc)) from None
+    if log.form != "full":  # the overview and the snapshots need every dataset at the full rate
+        raise UsageError(
+            f"{_cut(str(path), 200)}: a {log.form} log (sim.log={log.form}) holds only the metrics' inputs at"
+            f" {log.attrs.get('sample_hz', 0):g} Hz; {what} needs a full log (run again with sim.log=full)"
+        )
     out_path = out if str(out) not in ("", ".") else None
     if out_path is not None:
         _check_writable(str(out_path if what == "plot" else out_path.parent), "--out")

@@ -2,10 +2,12 @@
 what a resumed sweep uses).
 
 A finished run stands for a new run of a config only if it is a *result* (status ``completed`` or
-``diverged``; an ``interrupted`` run or a failed job runs again), its log and metrics agree, it was
-made from exactly this resolved config (the YAML the log stores) and by exactly this code version
-(``git_commit``). A working tree with uncommitted changes (``-dirty``) or an unknown version never
-reuses a run, since its version does not identify the code.
+``diverged``; an ``interrupted`` run or a failed job runs again), its log and metrics agree, its
+log has the form and dtype the config asks for (``sim.log``, ``sim.log_dtype``: a summary log never
+stands for a full one, which the tables' figures plot), it was made from exactly this resolved
+config (the YAML the log stores) and by exactly this code version (``git_commit``). A working
+tree with uncommitted changes (``-dirty``) or an unknown version never reuses a run, since its
+version does not identify the code.
 
 A campaign's runs live in ``root/<name>_<key>/``, the key a hash of the resolved config and the
 code version.
@@ -19,7 +21,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from cable_yaw.config import RunConfig
+from cable_yaw.config import RunConfig, plain
 from cable_yaw.io.runlog import RunLogError, load_run, yaml_load
 from cable_yaw.sim.runner import check_prepared_size, config_yaml, git_commit, prepare, run
 
@@ -63,6 +65,8 @@ def reusable_status(out_dir: str | Path, cfg: RunConfig, commit: str | None = No
         same = (
             status in RESULT_STATUSES
             and metrics["status"] == status
+            and log.attrs["log_form"] == str(plain(cfg.sim.log))
+            and log.attrs["log_dtype"] == str(plain(cfg.sim.log_dtype))
             and log.attrs["git_commit"] == commit
             and log.attrs["config"] == yaml_load(config_yaml(cfg))
         )
