@@ -42,6 +42,8 @@ KERNEL_VALUE = {
     "traj.prep": lambda pp: pp.TP.TP.prep,  # the figure-eight's TrajParams
     "heading.mode": lambda pp: pp.HP.mode,
     "heading.viewpoint_from": lambda pp: pp.HP.viewpoint_from,
+    "sim.log": lambda pp: pp.log_form,  # no kernel: what the runner writes
+    "sim.log_dtype": lambda pp: pp.log_dtype,
 }
 OPTIONS = [(reg, opt) for reg in R.ALL.values() for opt in reg]
 

@@ -15,6 +15,7 @@ import yaml
 from cable_yaw.io import runlog
 from cable_yaw.io.runlog import (
     ERROR_PATHS,
+    OPTIONAL_ROOT_ATTRIBUTES,
     ROOT_ATTRIBUTES,
     SCHEMA,
     SCHEMA_ID,
@@ -91,6 +92,7 @@ def test_schema_is_the_contract():
     assert {s.path: (s.shape, s.units, s.frame) for s in SCHEMA} == CONTRACT
     assert len(SCHEMA) == len(CONTRACT)  # no duplicates
     assert sorted(a.name for a in ROOT_ATTRIBUTES) == sorted(ROOT_CONTRACT)
+    assert [a.name for a in OPTIONAL_ROOT_ATTRIBUTES] == ["log_form", "log_dtype", "sample_hz", "metrics"]
     assert all(s.frame in ("inertial", "body", "none") and s.description for s in SCHEMA)
 
 
