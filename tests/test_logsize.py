@@ -230,3 +230,15 @@ def test_the_reader_refuses_a_log_whose_form_and_content_disagree(runs, tmp_path
         f.attrs["log_dtype"] = "float32"
     with pytest.raises(RunLogError, match=r"stored as float64, expected float32"):
         load_run(path)
+
+
+def test_a_log_written_before_the_forms_reads_as_full_float64(runs, tmp_path):
+    import shutil
+
+    path = tmp_path / "old.h5"
+    shutil.copy(runs["full"][1] / "run.h5", path)
+    with h5py.File(path, "r+") as f:
+        for name in ("log_form", "log_dtype", "sample_hz"):
+            del f.attrs[name]
+    log = load_run(path)
+    assert (log.form, log.attrs["log_dtype"]) == ("full", "float64") and "sample_hz" not in log.attrs

@@ -162,7 +162,8 @@ def test_file_layout_seen_by_plain_h5py(tmp_path):
             assert ds.dtype == np.float64
             assert isinstance(ds.attrs["units"], str) and isinstance(ds.attrs["frame"], str)
             assert (ds.attrs["units"], ds.attrs["frame"]) == CONTRACT[name][1:]
-        assert sorted(f.attrs) == sorted(ROOT_CONTRACT)
+        assert sorted(f.attrs) == sorted([*ROOT_CONTRACT, "log_form", "log_dtype"])  # the writer's defaults
+        assert (f.attrs["log_form"], f.attrs["log_dtype"]) == ("full", "float64")
         assert f.attrs["schema"] == "cable-yaw/1"
         assert yaml.safe_load(f.attrs["config"])["plant"]["rotor_thrust_max"] == 4.0
         assert json.loads(f.attrs["overrides"]) == ["controller=dygc", "traj=slow", "sim.t_end=0.4"]
