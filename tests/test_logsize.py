@@ -242,3 +242,21 @@ def test_a_log_written_before_the_forms_reads_as_full_float64(runs, tmp_path):
             del f.attrs[name]
     log = load_run(path)
     assert (log.form, log.attrs["log_dtype"]) == ("full", "float64") and "sample_hz" not in log.attrs
+
+
+def test_a_diverged_float32_log_stores_values_beyond_its_range_as_nan():
+    """A diverged run may hold finite float64 values a float32 cannot (> 3.4e38): they are
+    stored as NaN (what the schema allows in a diverged run) and the reason says so."""
+    from cable_yaw.sim.runner import RunResult, _infinities_as_nan
+
+    for dtype, expect in (("float32", "values beyond the float32 range"), ("float64", None)):
+        pp = prepare(compose([*SHORT, f"sim.log_dtype={dtype}"]))
+        data = {"time": np.array([0.0, 1.0]), "payload/position": np.array([[1e39, 1.0, -np.inf]])}
+        res = RunResult("diverged", "non-finite state", 1.0, data, pp, 0.0)
+        _infinities_as_nan(res)
+        x = res.datasets["payload/position"][0]
+        assert np.isnan(x[2]) and x[1] == 1.0
+        if expect:
+            assert np.isnan(x[0]) and res.status_reason == f"non-finite state ({expect} stored as NaN)"
+        else:
+            assert x[0] == 1e39 and res.status_reason == "non-finite state (infinite values stored as NaN)"
