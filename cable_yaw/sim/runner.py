@@ -166,14 +166,18 @@ def _log_choices(cfg: RunConfig) -> tuple[int, int, int]:
     return form, dtype, every
 
 
+def _option_name(reg: R.Registry, id: int) -> str:
+    return next(o.name for o in reg if o.id == id)
+
+
 def log_form_name(pp: Prepared) -> str:
     """``full`` or ``summary``: what the run's run.h5 holds."""
-    return next(o.name for o in R.LOG_FORMS if o.id == pp.log_form)
+    return _option_name(R.LOG_FORMS, pp.log_form)
 
 
 def log_dtype_name(pp: Prepared) -> str:
     """``float64`` or ``float32``: the storage type of its datasets (time and tau: float64)."""
-    return next(o.name for o in R.LOG_DTYPES if o.id == pp.log_dtype)
+    return _option_name(R.LOG_DTYPES, pp.log_dtype)
 
 
 def initial_state(pp: Prepared) -> np.ndarray:
@@ -375,17 +379,18 @@ def _check_size(cfg: RunConfig, h: float, TP: Any, n: int, out_dir: str | Path |
         name = max(times, key=lambda k: times[k])
         _fail(name, times[name], f"the run would last {duration:g} s ({steps:g} steps): too long to simulate")
     samples = math.ceil(duration * log_hz) + 1
+    form, dtype, every = _log_choices(cfg)
+    form_name, dtype_name = _option_name(R.LOG_FORMS, form), _option_name(R.LOG_DTYPES, dtype)
+    file_bytes = log_file_bytes(samples, n, form_name, dtype_name, every)
     per_sample = log_values_per_sample(n) * 8  # the full-rate float64 buffers the metrics need
-    need = samples * per_sample
-    what = f"{samples:,} samples x {per_sample} B = {_gb(need)}"
+    # + what is written, when it is a copy (decimated or cast) rather than the buffers themselves
+    copy = file_bytes if stores_metrics(form_name, dtype_name) else 0
+    need = samples * per_sample + copy
+    what = f"{samples:,} samples x {per_sample} B{f' + {_gb(copy)} to write' if copy else ''} = {_gb(need)}"
     free = available_memory()
     if free is not None and need > free:
         _fail("sim.t_end", cfg.sim.t_end, f"the log needs {what} of memory, {_gb(free)} available; "
               "lower sim.t_end or sim.log_hz")  # fmt: skip
-    form, dtype, every = _log_choices(cfg)
-    form_name = next(o.name for o in R.LOG_FORMS if o.id == form)
-    dtype_name = next(o.name for o in R.LOG_DTYPES if o.id == dtype)
-    file_bytes = log_file_bytes(samples, n, form_name, dtype_name, every)
     what = f"{_gb(file_bytes)} (sim.log={form_name}, sim.log_dtype={dtype_name})"
     if out_dir is not None:
         try:  # the nearest existing ancestor's file system
