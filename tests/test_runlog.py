@@ -15,6 +15,7 @@ import yaml
 from cable_yaw.io import runlog
 from cable_yaw.io.runlog import (
     ERROR_PATHS,
+    OPTIONAL_ROOT_ATTRIBUTES,
     ROOT_ATTRIBUTES,
     SCHEMA,
     SCHEMA_ID,
@@ -91,6 +92,7 @@ def test_schema_is_the_contract():
     assert {s.path: (s.shape, s.units, s.frame) for s in SCHEMA} == CONTRACT
     assert len(SCHEMA) == len(CONTRACT)  # no duplicates
     assert sorted(a.name for a in ROOT_ATTRIBUTES) == sorted(ROOT_CONTRACT)
+    assert [a.name for a in OPTIONAL_ROOT_ATTRIBUTES] == ["log_form", "log_dtype", "sample_hz", "metrics"]
     assert all(s.frame in ("inertial", "body", "none") and s.description for s in SCHEMA)
 
 
@@ -160,7 +162,8 @@ def test_file_layout_seen_by_plain_h5py(tmp_path):
             assert ds.dtype == np.float64
             assert isinstance(ds.attrs["units"], str) and isinstance(ds.attrs["frame"], str)
             assert (ds.attrs["units"], ds.attrs["frame"]) == CONTRACT[name][1:]
-        assert sorted(f.attrs) == sorted(ROOT_CONTRACT)
+        assert sorted(f.attrs) == sorted([*ROOT_CONTRACT, "log_form", "log_dtype"])  # the writer's defaults
+        assert (f.attrs["log_form"], f.attrs["log_dtype"]) == ("full", "float64")
         assert f.attrs["schema"] == "cable-yaw/1"
         assert yaml.safe_load(f.attrs["config"])["plant"]["rotor_thrust_max"] == 4.0
         assert json.loads(f.attrs["overrides"]) == ["controller=dygc", "traj=slow", "sim.t_end=0.4"]
