@@ -132,7 +132,10 @@ def test_ctrl_c_writes_what_was_simulated(tmp_path):
     assert proc.returncode == 130, err
     log = load_run(out / "run.h5")
     assert log.attrs["status"] == "interrupted"
-    assert 0 < log.time[-1] < 5000 and abs(log.attrs["status_time"] - log.time[-1]) < 1.0
+    # what was simulated up to the interrupt is there (how far it got depends on the machine's
+    # load: the interrupt may come before or after the yaw switch at t = 0)
+    assert log.time.size > 1 and log.time[0] < log.time[-1] < 5000
+    assert abs(log.attrs["status_time"] - log.time[-1]) < 1.0
     assert json.loads((out / "metrics.json").read_text())["status"] == "interrupted"
 
 
