@@ -458,8 +458,8 @@ def test_a_diverged_run_with_infinite_values_leaves_its_log(tmp_path, monkeypatc
 
     real = runner.simulate
 
-    def overflowing(pp, progress=None):
-        result = real(pp, progress)
+    def overflowing(pp, progress=None, after_loop=None):
+        result = real(pp, progress, after_loop)
         result.datasets["payload/velocity"][-1, 0] = np.inf  # the state overflowed
         result.status, result.status_reason = "diverged", "payload position error exceeded the limit"
         return result
