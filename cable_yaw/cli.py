@@ -347,7 +347,7 @@ def _hydra_run(cfg: DictConfig) -> str:
     for w in warnings:
         print(f"cable-yaw: warning: {tag + ': ' if tag else ''}{w}", file=sys.stderr)
     if multirun and (done := reusable_status(out_dir, run_cfg)) is not None:
-        print(f"{tag}: skipped, a {done} run of the same config and code is in {out_dir}")
+        print(skipped_line(tag, done, out_dir))
         return "skipped"
     try:
         result = run(
@@ -379,6 +379,14 @@ def _hydra_run(cfg: DictConfig) -> str:
     if result.status == "interrupted":
         raise KeyboardInterrupt  # stop a sweep too; the interrupted job's log is complete
     return result.status
+
+
+SKIPPED_MARK = ": skipped, a "  # what a reused job's line says (tools that read job output match it)
+
+
+def skipped_line(tag: str, status: str, out_dir: Path | str) -> str:
+    """The line a sweep job prints when its finished run is reused."""
+    return f"{tag}{SKIPPED_MARK}{status} run of the same config and code is in {out_dir}"
 
 
 def _record_failed_job(out_dir: Path, exc: BaseException) -> None:

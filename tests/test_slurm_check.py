@@ -14,6 +14,8 @@ from pathlib import Path
 import pytest
 from hydra.core.utils import JobReturn, JobStatus
 
+from cable_yaw.cli import skipped_line
+
 SLURM = Path(__file__).parent / "slurm"
 
 
@@ -41,7 +43,10 @@ def _task(sweep: Path, name: str, value, status=JobStatus.COMPLETED, line: str |
     d.mkdir(parents=True)
     ret = JobReturn(status=status, _return_value=value)
     (d / f"{name}_0_result.pkl").write_bytes(pickle.dumps(("success", ret)))
-    text = f"[0] controller=gc: {line}, finished log with the same config in /x/0\n" if line else "[0] ok\n"
+    if line == "skipped":
+        text = skipped_line("[0] controller=gc", "completed", "/x/0") + "\n"
+    else:
+        text = f"[0] controller=gc: {line} (/x/0)\n" if line else "[0] ok\n"
     (d / f"{name}_0_log.out").write_text("submitit INFO - Starting\n" + text, encoding="utf-8")
 
 

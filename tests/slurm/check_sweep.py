@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from cable_yaw import load_run
+from cable_yaw.cli import SKIPPED_MARK
 
 
 def fail(msg: str) -> None:
@@ -82,7 +83,7 @@ def check_resumed(sweep: Path, n: int, before: dict) -> None:
         with open(result, "rb") as f:
             outcome, job_return = pickle.load(f)  # submitit's (outcome, Hydra JobReturn)
         said = [ln for p in d.glob("*_log.out") for ln in p.read_text(encoding="utf-8").splitlines()]
-        said = [ln for ln in said if ": skipped, finished log" in ln]
+        said = [ln for ln in said if SKIPPED_MARK in ln]
         ok = outcome == "success" and job_return.status.name == "COMPLETED"
         got = job_return._return_value  # the task's return value (or its exception)
         if not ok or got != "skipped" or len(said) != 1:
