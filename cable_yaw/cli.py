@@ -335,7 +335,7 @@ def _hydra_run(cfg: DictConfig) -> str:
     out_dir = Path(hc.runtime.output_dir)
     overrides = list(hc.overrides.task)
     multirun = hc.mode is not None and str(hc.mode).endswith("MULTIRUN")
-    tag = f"[{hc.job.num}] {_cut(' '.join(overrides), 200)}" if multirun else ""
+    tag = f"[{hc.job.num}] {_cut(' '.join(overrides), 1000)}" if multirun else ""
     try:
         run_cfg = to_run_config(cfg)
         pp = check_config(run_cfg)
