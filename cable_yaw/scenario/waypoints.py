@@ -9,7 +9,6 @@ attitude feed-forward (58) uses is continuous everywhere. Inertial frame, e3 dow
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
 
 from cable_yaw.config import WaypointsConfig
 from cable_yaw.params import _fail
@@ -46,6 +45,8 @@ class WaypointPath(PreparedPath):
     ):
         super().__init__(ascent, hover, float(times[0]), yaw_mode, yaw)
         self.points, self.times = points, times
+        from scipy.interpolate import make_interp_spline  # here: scipy.interpolate costs 0.4 s to import
+
         self.spline = make_interp_spline(times, points, k=DEGREE, bc_type=(_AT_REST, _AT_REST))
 
     @classmethod
