@@ -37,12 +37,12 @@ sweep: $(STAMP)
 	$(VENV)/bin/cable-yaw sweep-report outputs/multirun/make_sweep
 
 lint: $(STAMP)
-	$(PY) -m ruff check cable_yaw hydra_plugins tests benchmarks experiments
-	$(PY) -m ruff format --check cable_yaw hydra_plugins tests benchmarks experiments
+	$(PY) -m ruff check cable_yaw hydra_plugins tests benchmarks experiments tools
+	$(PY) -m ruff format --check cable_yaw hydra_plugins tests benchmarks experiments tools
 
 format: $(STAMP)
-	$(PY) -m ruff format cable_yaw hydra_plugins tests benchmarks experiments
-	$(PY) -m ruff check --fix cable_yaw hydra_plugins tests benchmarks experiments
+	$(PY) -m ruff format cable_yaw hydra_plugins tests benchmarks experiments tools
+	$(PY) -m ruff check --fix cable_yaw hydra_plugins tests benchmarks experiments tools
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_plant.py
