@@ -304,6 +304,16 @@ def _check_array_attr(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarr
     return arr
 
 
+def _json_attr(name: str, value: Any) -> Any:
+    """A JSON-valued root attribute as stored (text) or given (already a Python value)."""
+    if not isinstance(value, str | bytes):
+        return value
+    try:
+        return json.loads(_check_str(name, value))
+    except json.JSONDecodeError as exc:
+        raise RunLogError(f"root attribute '{name}' is not valid JSON: {_one_line(exc)}") from None
+
+
 def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
     """Validate the root attributes. Returns (stored, parsed): the values written to the file
     (config as YAML text, overrides as JSON text) and the parsed view (config dict, overrides list).
@@ -355,23 +365,12 @@ def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, An
                 raise RunLogError("root attribute 'config' must be a YAML mapping")
             stored[a.name], parsed[a.name] = text, cfg
         elif a.kind == "json_list":
-            if isinstance(value, str | bytes):
-                try:
-                    value = json.loads(_check_str(a.name, value))
-                except json.JSONDecodeError as exc:
-                    msg = f"root attribute 'overrides' is not valid JSON: {_one_line(exc)}"
-                    raise RunLogError(msg) from None
-            value = _plain(value)
+            value = _plain(_json_attr(a.name, value))
             if not isinstance(value, list) or not all(isinstance(s, str) for s in value):
                 raise RunLogError("root attribute 'overrides' must be a list of strings")
             stored[a.name], parsed[a.name] = json.dumps(value), value
         elif a.kind == "json_dict":
-            if isinstance(value, str | bytes):
-                try:
-                    value = json.loads(_check_str(a.name, value))
-                except json.JSONDecodeError as exc:
-                    msg = f"root attribute '{a.name}' is not valid JSON: {_one_line(exc)}"
-                    raise RunLogError(msg) from None
+            value = _json_attr(a.name, value)
             if not isinstance(value, Mapping):
                 raise RunLogError(f"root attribute '{a.name}' must be a JSON object")
             value = _jsonable(value)
