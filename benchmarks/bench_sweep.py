@@ -35,7 +35,7 @@ def campaign_seconds(n_jobs: int) -> float:
     """The same runs through the Python API in this process (no Hydra per job): run_campaign
     writes each run's log and metrics like a sweep job. The configs are composed beforehand."""
     from cable_yaw import compose
-    from cable_yaw.sim.campaign import Job, run_campaign
+    from cable_yaw.runs.campaign import Job, run_campaign
 
     jobs = [
         Job(f"ky{k}", compose(["traj=slow", f"gains.ky={0.1 + 0.01 * k:.2f}"]), []) for k in range(n_jobs)

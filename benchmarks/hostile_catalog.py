@@ -333,8 +333,8 @@ def ctrl_c_in_a_sweep_then_resume(d: Path) -> str:
     ):
         return f"resume kept the interrupted job: exit {p.returncode} {p.stdout[-300:]!r}"
     p = subprocess.run([PY, *args], capture_output=True, text=True, cwd=d)
-    from cable_yaw.sim.campaign import trusted_version
-    from cable_yaw.sim.runner import git_commit
+    from cable_yaw.runs.campaign import trusted_version
+    from cable_yaw.runs.provenance import git_commit
 
     want = 2 if trusted_version(git_commit()) else 0  # a dirty tree never reuses
     return "" if p.stdout.count("skipped") == want else f"second resume skipped {p.stdout.count('skipped')}"
@@ -455,7 +455,7 @@ def ctrl_c_stops_tables(d: Path) -> str:
         proc.kill()
         return "tables went on after Ctrl-C"
     from cable_yaw import compose  # noqa: F401
-    from cable_yaw.sim.campaign import reusable_status
+    from cable_yaw.runs.campaign import reusable_status
 
     runs = [r for r in (out / "runs").iterdir() if (r / "run.h5").exists()]
     kept = [r for r in runs if reusable_status(r, _cfg_of(r)) is not None]

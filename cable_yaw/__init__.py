@@ -33,7 +33,8 @@ def compose(overrides: list[str] | None = None) -> RunConfig:
 def simulate(cfg: RunConfig):
     """Validate and run one closed-loop simulation in memory; returns a RunResult with the
     log's datasets, attributes and metrics (nothing is written)."""
-    from cable_yaw.sim.runner import finish, prepare
+    from cable_yaw.runs.run import finish
+    from cable_yaw.sim.runner import prepare
     from cable_yaw.sim.runner import simulate as _simulate
 
     return finish(_simulate(prepare(cfg)))

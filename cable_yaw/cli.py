@@ -255,9 +255,10 @@ def _check_writable(run_dir: str, field: str) -> None:
 
 def check_config(run_cfg: RunConfig, out_dir: str | None = None):
     """Our checks of one run config, before anything is allocated or written: its labels, its
-    size (:func:`~cable_yaw.sim.runner.check_run_size`: memory, and disk in ``out_dir``) and its
+    size (:func:`~cable_yaw.runs.size.check_run_size`: memory, and disk in ``out_dir``) and its
     values (``prepare``). Returns the prepared run; raises ParameterError."""
-    from cable_yaw.sim.runner import check_prepared_size, check_run_size, prepare
+    from cable_yaw.runs.size import check_prepared_size, check_run_size
+    from cable_yaw.sim.runner import prepare
 
     check_known_keys(run_cfg)
     check_labels(run_cfg)
@@ -328,8 +329,9 @@ def validate(overrides: list[str], multirun: bool) -> tuple[int, str | None]:
 
 @hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
 def _hydra_run(cfg: DictConfig) -> str:
-    from cable_yaw.sim.campaign import reusable_status
-    from cable_yaw.sim.runner import RunDirBusy, RunInterrupted, run
+    from cable_yaw.runs.campaign import reusable_status
+    from cable_yaw.runs.locks import RunDirBusy
+    from cable_yaw.runs.run import RunInterrupted, run
 
     hc = HydraConfig.get()
     out_dir = Path(hc.runtime.output_dir)
@@ -442,7 +444,7 @@ def _cmd_run(args: list[str]) -> int:
 
 
 def _locked_single_run(args: list[str], run_dir: str) -> int:
-    from cable_yaw.sim.runner import LOCK_NAME, RunDirBusy, lock_run_dir
+    from cable_yaw.runs.locks import LOCK_NAME, RunDirBusy, lock_run_dir
 
     # Hydra's grammar would read quotes, backslashes and ${...} in the folder name: pass it only plain
     plain = not any(c in run_dir for c in "'\\$")
@@ -528,7 +530,7 @@ def _campaign_jobs(jobs: list) -> list:
 
 
 def _cmd_tables(args: list[str]) -> int:
-    from cable_yaw.analysis.tables_job import reproduce_tables
+    from cable_yaw.runs.tables_job import reproduce_tables
 
     try:
         overrides, out = _split_out(args, "outputs/tables")
@@ -543,7 +545,7 @@ def _cmd_tables(args: list[str]) -> int:
 
 
 def _cmd_figures(args: list[str]) -> int:
-    from cable_yaw.analysis.figures_job import reproduce_figures, speed_sweep_jobs
+    from cable_yaw.runs.figures_job import reproduce_figures, speed_sweep_jobs
 
     try:
         overrides, out = _split_out(args, "outputs/figures")
@@ -627,8 +629,8 @@ def tables_jobs(extra: list[str]):
     """The runs behind the tables: {working, literal} allocation readings x {slow, fast,
     fast_feasible} x {gc, dygc, tilt_prioritized}, each composed from conf/ with the user's extra
     overrides."""
-    from cable_yaw.analysis.tables_job import CONTROLLERS, READINGS, SCENARIOS
-    from cable_yaw.sim.campaign import Job
+    from cable_yaw.runs.campaign import Job
+    from cable_yaw.runs.tables_job import CONTROLLERS, READINGS, SCENARIOS
 
     jobs = []
     for reading, reading_overrides in READINGS.items():

@@ -79,10 +79,10 @@ def restamp(job: Path, **attrs) -> None:
 @pytest.fixture
 def commit(monkeypatch):
     """The code version the runner stamps and the reuse rule compares, set by the test."""
-    from cable_yaw.sim import campaign, runner
+    from cable_yaw.runs import campaign, provenance
 
     def set_commit(value: str) -> None:
-        monkeypatch.setattr(runner, "git_commit", lambda: value)
+        monkeypatch.setattr(provenance, "git_commit", lambda: value)
         monkeypatch.setattr(campaign, "git_commit", lambda: value)
 
     set_commit("feedc0de")
@@ -130,7 +130,7 @@ def test_a_resumed_sweep_reruns_jobs_of_another_or_unknown_code_version(tmp_path
 
 def test_a_campaign_reruns_an_interrupted_run(tmp_path, commit):
     from cable_yaw import compose
-    from cable_yaw.sim import campaign
+    from cable_yaw.runs import campaign
 
     ov = ["traj=fast", "sim.t_end=0.5"]
     job = campaign.Job("j", compose(ov), ov)
@@ -143,7 +143,7 @@ def test_a_campaign_reruns_an_interrupted_run(tmp_path, commit):
 
 def test_sweeps_and_campaigns_ask_the_one_reuse_rule(tmp_path, commit, capsys, monkeypatch):
     from cable_yaw import compose
-    from cable_yaw.sim import campaign
+    from cable_yaw.runs import campaign
 
     asked = []
     real = campaign.reusable_status
@@ -351,7 +351,7 @@ def test_tables_and_figures_refuse_bad_or_meaning_changing_overrides(tmp_path, c
 
 
 def test_extra_table_overrides_label_the_tables():
-    from cable_yaw.analysis.tables_job import extra_label
+    from cable_yaw.runs.tables_job import extra_label
 
     assert "gains.ky=0.5" in extra_label(["gains.ky=0.5"]) and "NOT the paper" in extra_label(["a=1"])
     assert extra_label([]) == ""
@@ -402,7 +402,7 @@ def test_a_full_disk_while_writing_is_one_line_naming_the_path(tmp_path, monkeyp
     import errno
 
     from cable_yaw import cli as cli_module
-    from cable_yaw.sim import runner
+    from cable_yaw.runs import run as runner
 
     def full(path, *a, **k):
         raise OSError(errno.ENOSPC, "No space left on device", str(path))
@@ -454,7 +454,8 @@ def test_a_sweep_on_a_full_disk_records_what_failed(tiny_fs):
 
 def test_a_diverged_run_with_infinite_values_leaves_its_log(tmp_path, monkeypatch):
     from cable_yaw import compose
-    from cable_yaw.sim import runner
+    from cable_yaw.runs import run as runner
+    from cable_yaw.sim.runner import prepare
 
     real = runner.simulate
 
@@ -465,7 +466,7 @@ def test_a_diverged_run_with_infinite_values_leaves_its_log(tmp_path, monkeypatc
         return result
 
     monkeypatch.setattr(runner, "simulate", overflowing)
-    result = runner.run(runner.prepare(compose(SHORT)), tmp_path / "r", show=False)
+    result = runner.run(prepare(compose(SHORT)), tmp_path / "r", show=False)
     log = load_run(tmp_path / "r" / "run.h5")
     assert log.attrs["status"] == "diverged" == result.status
     assert "infinite" in log.attrs["status_reason"]

@@ -19,8 +19,10 @@ from cable_yaw.analysis.sweeps import job_row
 from cable_yaw.cli import main
 from cable_yaw.io.runlog import SUMMARY_PATHS, RunLogError, load_run, write_run
 from cable_yaw.params import ParameterError
-from cable_yaw.sim import campaign
-from cable_yaw.sim.runner import check_run_size, log_file_bytes, prepare, run
+from cable_yaw.runs import campaign
+from cable_yaw.runs.run import run
+from cable_yaw.runs.size import check_run_size, log_file_bytes
+from cable_yaw.sim.runner import prepare
 
 SHORT = ["sim.t_end=3"]  # the slow path: preparation and lap 1, then 3 s (completes)
 FORMS = {
@@ -131,13 +133,13 @@ def test_sizes_follow_the_form_and_check_run_size_estimates_them(runs):
 def test_check_run_size_refuses_by_the_disk_need_of_the_chosen_form(monkeypatch, tmp_path):
     import shutil
 
-    from cable_yaw.sim import runner
+    from cable_yaw.runs import size
 
     cfg_full, cfg_sum = compose(SHORT), compose([*SHORT, "sim.log=summary", "sim.log_dtype=float32"])
     need_full, need_sum = check_run_size(cfg_full), check_run_size(cfg_sum)
     assert need_sum < 0.02 * need_full
     free = (need_full + need_sum) // 2  # room for the summary, not for the full log
-    monkeypatch.setattr(runner.shutil, "disk_usage", lambda p: shutil._ntuple_diskusage(free, 0, free))
+    monkeypatch.setattr(size.shutil, "disk_usage", lambda p: shutil._ntuple_diskusage(free, 0, free))
     assert check_run_size(cfg_sum, tmp_path) == need_sum
     with pytest.raises(ParameterError, match=r"sim.log=full.* of disk.*or use sim.log=summary") as e:
         check_run_size(cfg_full, tmp_path)
@@ -169,9 +171,9 @@ def test_summary_hz_is_checked_only_for_a_summary_log():
 def test_a_summary_log_is_not_reused_where_a_full_log_is_needed(tmp_path, monkeypatch):
     """Even a summary log that claims the full config (its config attribute rewritten) is not
     reused by a campaign of the full config (the tables'): the rule checks the form itself."""
-    from cable_yaw.sim import runner
+    from cable_yaw.runs import provenance
 
-    monkeypatch.setattr(runner, "git_commit", lambda: "feedc0de")
+    monkeypatch.setattr(provenance, "git_commit", lambda: "feedc0de")
     monkeypatch.setattr(campaign, "git_commit", lambda: "feedc0de")
     cfg_full, cfg_sum = compose(SHORT), compose([*SHORT, "sim.log=summary"])
     job = campaign.Job("j", cfg_full, SHORT)
@@ -180,7 +182,7 @@ def test_a_summary_log_is_not_reused_where_a_full_log_is_needed(tmp_path, monkey
     assert campaign.reusable_status(out, cfg_sum) == "completed"  # a summary for a summary: yes
     assert campaign.reusable_status(out, cfg_full) is None  # by its config
     log = load_run(out / "run.h5")
-    write_run(out / "run.h5", log.datasets(), dict(log.attrs) | {"config": runner.config_yaml(cfg_full)})
+    write_run(out / "run.h5", log.datasets(), dict(log.attrs) | {"config": provenance.config_yaml(cfg_full)})
     assert campaign.reusable_status(out, cfg_full) is None  # by its form
     got = campaign.run_campaign([job], tmp_path)["j"]
     assert not got.reused and load_run(got.path).form == "full"
@@ -247,7 +249,8 @@ def test_a_log_written_before_the_forms_reads_as_full_float64(runs, tmp_path):
 def test_a_diverged_float32_log_stores_values_beyond_its_range_as_nan():
     """A diverged run may hold finite float64 values a float32 cannot (> 3.4e38): they are
     stored as NaN (what the schema allows in a diverged run) and the reason says so."""
-    from cable_yaw.sim.runner import RunResult, _infinities_as_nan
+    from cable_yaw.runs.run import _infinities_as_nan
+    from cable_yaw.sim.runner import RunResult
 
     for dtype, expect in (("float32", "values beyond the float32 range"), ("float64", None)):
         pp = prepare(compose([*SHORT, f"sim.log_dtype={dtype}"]))

@@ -12,7 +12,8 @@ from matplotlib.image import imread
 from cable_yaw import compose, load_run
 from cable_yaw.analysis import animate, plots
 from cable_yaw.analysis.plots import GID_STATUS, data_lines
-from cable_yaw.sim.runner import prepare, run
+from cable_yaw.runs.run import run
+from cable_yaw.sim.runner import prepare
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 RUNS = {

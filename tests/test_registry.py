@@ -22,7 +22,8 @@ from cable_yaw.control.state import make_ctrl_state
 from cable_yaw.io.runlog import yaml_load
 from cable_yaw.params import ParameterError, _choice, _fail, _positive, make_plant_params
 from cable_yaw.plant.state import hover_state
-from cable_yaw.sim.runner import config_yaml, prepare, simulate
+from cable_yaw.runs.provenance import config_yaml
+from cable_yaw.sim.runner import prepare, simulate
 
 # where each choice lands in the prepared parameters (None: folded into other values)
 KERNEL_VALUE = {

@@ -45,9 +45,9 @@ def test_rerun_skips_finished_jobs_and_named_experiment(tmp_path, monkeypatch, c
     """In-process, the code version pinned: reuse needs a clean tree, which a test run of edited
     code is not (tests/test_hardening.py holds the version rule itself)."""
     from cable_yaw import cli as cli_module
-    from cable_yaw.sim import campaign, runner
+    from cable_yaw.runs import campaign, provenance
 
-    monkeypatch.setattr(runner, "git_commit", lambda: "feedc0de")
+    monkeypatch.setattr(provenance, "git_commit", lambda: "feedc0de")
     monkeypatch.setattr(campaign, "git_commit", lambda: "feedc0de")
     sweep = tmp_path / "s"
     args = ["run", "-m", "+experiment=gain_robustness_small", "gains.kb=2.5", "gains.ky=0.1,0.3", *SHORT]
@@ -73,7 +73,7 @@ def test_rerun_skips_finished_jobs_and_named_experiment(tmp_path, monkeypatch, c
 def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
     """Inject a failure into one job (a plant that raises) through the task function itself."""
     from cable_yaw import cli as cli_module
-    from cable_yaw.sim import runner
+    from cable_yaw.runs import run as runner
 
     real_run = runner.run
 

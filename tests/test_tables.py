@@ -93,8 +93,8 @@ def test_printed_tables_equal_tables_rebuilt_from_the_four_logs(tmp_path):
     """The tables job builds its tables from the logs; rebuilding them from the four HDF5 files
     alone gives the same cells (a tiny campaign: short runs, working reading)."""
     from cable_yaw import compose
-    from cable_yaw.analysis.tables_job import CONTROLLERS, EXTRA_COLUMNS, build_tables
-    from cable_yaw.sim.campaign import Job, run_campaign
+    from cable_yaw.runs.campaign import Job, run_campaign
+    from cable_yaw.runs.tables_job import CONTROLLERS, EXTRA_COLUMNS, build_tables
 
     jobs = []
     for traj in ("slow", "fast", "fast_feasible"):
@@ -123,9 +123,9 @@ def test_printed_tables_equal_tables_rebuilt_from_the_four_logs(tmp_path):
 
 def test_campaign_reuses_a_finished_run_with_the_same_config_and_code(tmp_path, monkeypatch):
     from cable_yaw import compose
-    from cable_yaw.sim import campaign, runner
+    from cable_yaw.runs import campaign, provenance
 
-    monkeypatch.setattr(runner, "git_commit", lambda: "feedc0de")
+    monkeypatch.setattr(provenance, "git_commit", lambda: "feedc0de")
     monkeypatch.setattr(campaign, "git_commit", lambda: "feedc0de")
     ov = ["traj=fast", "sim.t_end=1"]
     job = campaign.Job("j", compose(ov), ov)

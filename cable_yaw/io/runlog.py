@@ -34,6 +34,7 @@ import yaml
 
 SCHEMA_ID = "cable-yaw/1"
 STATUSES = ("completed", "diverged", "interrupted")
+RESULT_STATUSES = ("completed", "diverged")  # what a finished run is; anything else runs again
 FRAMES = ("inertial", "body", "none")
 # HDF5 >= 1.8 file-format objects: readable by every current HDF5 tool, no object timestamps.
 _LIBVER = ("v108", "v108")

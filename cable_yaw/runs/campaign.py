@@ -22,10 +22,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from cable_yaw.config import RunConfig, plain
-from cable_yaw.io.runlog import RunLogError, load_run, yaml_load
-from cable_yaw.sim.runner import check_prepared_size, config_yaml, git_commit, prepare, run
-
-RESULT_STATUSES = ("completed", "diverged")  # what a finished run is; anything else runs again
+from cable_yaw.io.runlog import RESULT_STATUSES, RunLogError, load_run, yaml_load
+from cable_yaw.runs.provenance import config_yaml, git_commit
+from cable_yaw.runs.run import run
+from cable_yaw.runs.size import check_prepared_size
+from cable_yaw.sim.runner import prepare
 
 
 @dataclass

@@ -18,7 +18,7 @@ from cable_yaw.analysis.plots import (
 )
 from cable_yaw.analysis.report import make_console
 from cable_yaw.io.runlog import load_run, write_text_atomic
-from cable_yaw.sim.campaign import Job, run_campaign
+from cable_yaw.runs.campaign import Job, run_campaign
 
 SPEED_PERIODS = (10.0, 10.5, 11.0, 12.0, 13.0, 14.0, 16.0, 20.0)
 # instants of the paper's snapshot figures (t after the yaw switch, s)
@@ -50,7 +50,7 @@ def paper_figures(results: dict, out: Path, reading: str = "working") -> list[Pa
 
 
 def speed_sweep_jobs(compose, extra: list[str]) -> list[Job]:
-    from cable_yaw.analysis.tables_job import READINGS
+    from cable_yaw.runs.tables_job import READINGS
 
     jobs = []
     for reading, ro in READINGS.items():
@@ -64,7 +64,7 @@ def speed_sweep_jobs(compose, extra: list[str]) -> list[Job]:
 def speed_sweep_figure(results: dict, out: Path, extra: list[str] | None = None) -> tuple[list[Path], str]:
     """Time each run lasted (t of divergence, or the full 150 s) against the period T, per
     controller and allocation reading; and the same as a Markdown table."""
-    from cable_yaw.analysis.tables_job import READINGS
+    from cable_yaw.runs.tables_job import READINGS
 
     fig = new_figure((7.0, 4.2))
     ax = fig.add_subplot(1, 1, 1)

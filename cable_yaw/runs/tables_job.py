@@ -22,7 +22,7 @@ from cable_yaw.analysis.tables import (
     write_table,
 )
 from cable_yaw.io.runlog import write_text_atomic
-from cable_yaw.sim.campaign import Job, run_campaign
+from cable_yaw.runs.campaign import Job, run_campaign
 
 READINGS = {
     "working": [],

@@ -226,7 +226,7 @@ SWEEP_LOCK = ".sweep.lock"
 def _hold_sweep_dir(sweep_dir: Path) -> Any:
     """Hold the sweep folder for the whole sweep: a second sweep into it (another process) is
     refused with one line and exit status 2 before it writes anything there."""
-    from cable_yaw.sim.runner import RunDirBusy, lock_run_dir
+    from cable_yaw.runs.locks import RunDirBusy, lock_run_dir
 
     try:
         with lock_run_dir(sweep_dir, SWEEP_LOCK):
