@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from cable_yaw.io.runlog import ERROR_PATHS, SCHEMA, compute_errors
+from cable_yaw.analysis.errors import compute_errors
+from cable_yaw.io.runlog import ERROR_PATHS, SCHEMA
 
 DT = 0.01
 

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
+from cable_yaw.analysis.errors import compute_errors
 from cable_yaw.io import runlog
 from cable_yaw.io.runlog import (
     ERROR_PATHS,
@@ -20,7 +21,6 @@ from cable_yaw.io.runlog import (
     SCHEMA,
     SCHEMA_ID,
     RunLogError,
-    compute_errors,
     load_run,
     schema_markdown,
     write_json_atomic,
@@ -195,11 +195,15 @@ def test_config_from_omegaconf(tmp_path):
     assert log.attrs["config"]["plant"]["rotor_thrust_max"] == 4.0
 
 
-def test_errors_are_built_when_absent(tmp_path):
+def test_the_writer_takes_the_errors_from_its_caller(tmp_path):
+    """io/ computes no error signal: a log without /errors/ is refused, and what the caller
+    computed (analysis.errors) is stored as given."""
     data = make_datasets(errors=False)
-    log = load_run(write_run(tmp_path / "run.h5", data, make_attrs()))
+    with pytest.raises(RunLogError, match="missing dataset"):
+        write_run(tmp_path / "run.h5", data, make_attrs())
     expected = compute_errors(data)
     assert sorted(expected) == sorted(ERROR_PATHS)
+    log = load_run(write_run(tmp_path / "run.h5", data | expected, make_attrs()))
     for name in ERROR_PATHS:
         assert log[name].tobytes() == expected[name].tobytes()
 

@@ -8,6 +8,7 @@ import io
 import numpy as np
 import pytest
 
+from cable_yaw.analysis.errors import compute_errors
 from cable_yaw.analysis.paper_values import TABLE5_SLOW, TABLE6_FAST
 from cable_yaw.analysis.tables import (
     comparison,
@@ -51,8 +52,7 @@ def _log(tmp_path, name, angle_deg, status="completed", status_time=0.49):
         a = np.radians(angle_deg * (i + 1))
         Rd[:, i] = [[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]]
     d["quadrotors/attitude"], d["quadrotors/attitude_desired"] = R, Rd
-    for k in [k for k in d if k.startswith("errors/")]:
-        del d[k]
+    d.update(compute_errors(d))  # of the new attitudes
     attrs = make_attrs(status=status, status_time=status_time)
     return write_run(tmp_path / f"{name}.h5", d, attrs)
 

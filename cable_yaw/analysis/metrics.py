@@ -18,9 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from cable_yaw.io.runlog import ERROR_PATHS, RunLog, RunLogError, compute_errors, yaml_load
+from cable_yaw.analysis.errors import compute_errors
+from cable_yaw.io.runlog import ERROR_PATHS, RunLog, RunLogError, yaml_load
 
-__all__ = ["DEFAULT_ROTOR_THRUST_MAX", "SATURATION_TOL", "WINDOW_TOL", "compute_errors", "compute_metrics"]
+__all__ = ["DEFAULT_ROTOR_THRUST_MAX", "SATURATION_TOL", "WINDOW_TOL", "compute_metrics"]
 
 #: f_max used when the config attribute has no ``plant.rotor_thrust_max``, N per rotor.
 DEFAULT_ROTOR_THRUST_MAX = 4.0

@@ -12,7 +12,7 @@ coordinates. Every dataset carries the string attributes ``units``, ``frame`` (`
 layout: the writer, the reader, the validation and :func:`schema_markdown` (the units table of the
 docs) are all driven by them.
 
-Public API: :func:`write_run`, :func:`load_run` / :class:`RunLog`, :func:`compute_errors`,
+Public API: :func:`write_run`, :func:`load_run` / :class:`RunLog`,
 :func:`write_json_atomic`, :class:`RunLogError`.
 """
 
@@ -137,7 +137,7 @@ SCHEMA: tuple[DatasetSpec, ...] = (
     _d("estimates/payload_force", N3, "N", "inertial", "bar Delta_x0: estimated payload disturbance force"),
     _d("estimates/payload_moment", N3, "N m", "body", "bar Delta_R0: estimated payload disturbance moment"),
     _d("estimates/quadrotor_force", Nn3, "N", "inertial", "bar Delta_xi: estimated quadrotor disturbance"),
-    # errors (§13 (64), (65)); built by compute_errors
+    # errors (§13 (64), (65)); built by cable_yaw.analysis.errors.compute_errors
     _d("errors/payload_position", N3, "m", "inertial", "e_x0 = x0 - x0d"),
     _d("errors/payload_tilt", ("N",), "rad", "none", "arccos(clip(R0d e3 . R0 e3)) (64)"),
     _d("errors/payload_heading", ("N",), "rad", "none", "arccos(clip(R0d e1 . R0 e1)) (64)"),
@@ -215,50 +215,6 @@ def schema_markdown() -> str:
     rows = ["| dataset | shape | units | frame | meaning |", "|---|---|---|---|---|"]
     rows += [f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in SCHEMA]
     return "\n".join(rows) + "\n"
-
-
-# --------------------------------------------------------------------------------------------
-# Errors (§13 (64), (65))
-# --------------------------------------------------------------------------------------------
-
-
-def _angle_between_columns(R_des: np.ndarray, R: np.ndarray, col: int) -> np.ndarray:
-    """arccos(clip(R_des[..., :, col] . R[..., :, col], -1, 1)), rad; shapes (..., 3, 3) -> (...)."""
-    dot = np.einsum("...i,...i->...", R_des[..., :, col], R[..., :, col])
-    return np.arccos(np.clip(dot, -1.0, 1.0))
-
-
-def compute_errors(datasets: Mapping[str, Any]) -> dict[str, np.ndarray]:
-    """Build the ``errors/*`` arrays of §13 from the other datasets.
-
-    Uses ``payload/position``, ``payload/position_desired`` (N, 3) m inertial,
-    ``payload/attitude``, ``payload/attitude_desired`` (N, 3, 3), ``quadrotors/attitude``,
-    ``quadrotors/attitude_desired`` (N, n, 3, 3) and ``cables/direction`` (N, n, 3) inertial.
-    Returns float64 arrays keyed by schema path: ``errors/payload_position`` (N, 3) m
-    (x0 − x0d); ``errors/payload_tilt``, ``errors/payload_heading`` (N,) rad;
-    ``errors/quadrotor_tilt``, ``errors/quadrotor_heading``, ``errors/cable_swing`` (N, n) rad.
-    Tilt = arccos(clip(b3d·b3)), heading = arccos(clip(b1c·b1)) with b3d, b1c the 3rd and 1st
-    columns of the desired attitude and b3, b1 those of the attitude (64); cable swing
-    α_i = arccos(clip(q_i·e3)) with e3 = [0, 0, 1] pointing down (65).
-    """
-
-    def get(name: str) -> np.ndarray:
-        for key in (name, "/" + name):
-            if key in datasets:
-                return np.asarray(datasets[key], dtype=np.float64)
-        raise RunLogError(f"compute_errors: dataset '{name}' is missing")
-
-    R0, R0d = get("payload/attitude"), get("payload/attitude_desired")
-    R, Rd = get("quadrotors/attitude"), get("quadrotors/attitude_desired")
-    q = get("cables/direction")
-    return {
-        "errors/payload_position": get("payload/position") - get("payload/position_desired"),
-        "errors/payload_tilt": _angle_between_columns(R0d, R0, 2),
-        "errors/payload_heading": _angle_between_columns(R0d, R0, 0),
-        "errors/quadrotor_tilt": _angle_between_columns(Rd, R, 2),
-        "errors/quadrotor_heading": _angle_between_columns(Rd, R, 0),
-        "errors/cable_swing": np.arccos(np.clip(q[..., 2], -1.0, 1.0)),
-    }
 
 
 # --------------------------------------------------------------------------------------------
@@ -577,8 +533,8 @@ def write_run(
     """Validate and write one run log atomically; returns the path.
 
     ``datasets`` maps schema paths (``"payload/position"``; a leading ``/`` is accepted) to arrays
-    of the shapes in :data:`SCHEMA` (any real dtype; stored as float64). If no ``errors/*`` entry
-    is given they are built with :func:`compute_errors`; otherwise all of them are required.
+    of the shapes in :data:`SCHEMA` (any real dtype; stored as float64), the ``errors/*`` ones
+    included (the caller computes them: :func:`cable_yaw.analysis.errors.compute_errors`).
     ``attrs`` holds the root attributes of :data:`ROOT_ATTRIBUTES`; ``schema``, ``cable_yaw_version``
     and ``created`` (now, UTC) are filled in when absent; ``config`` may be a mapping or YAML text,
     ``overrides`` a list of strings or JSON text. Values must be finite; NaN (never infinity) is
@@ -610,8 +566,6 @@ def write_run(
     stored, parsed = _check_attrs(attrs)
 
     datasets = {_normalise_key(str(k)): v for k, v in datasets.items()}
-    if not any(p in datasets for p in ERROR_PATHS):
-        datasets.update(compute_errors(datasets))
     data = _check_datasets(datasets, parsed["n_quadrotors"], parsed["status"], parsed["log_form"])
     if parsed["log_dtype"] == "float32":
         for key, arr in data.items():

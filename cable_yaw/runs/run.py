@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 
 from cable_yaw import registry as R
+from cable_yaw.analysis.errors import compute_errors
 from cable_yaw.analysis.metrics import compute_metrics
 from cable_yaw.io.runlog import (
     TIME_PATHS,
-    compute_errors,
     stores_metrics,
     summary_datasets,
     write_json_atomic,
