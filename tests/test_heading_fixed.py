@@ -10,8 +10,9 @@ import pytest
 
 from cable_yaw import compose, simulate
 from cable_yaw.config import HeadingConfig
+from cable_yaw.control.heading import heading_command
 from cable_yaw.params import ParameterError
-from cable_yaw.scenario.heading import HEADING_FIXED, heading_command, make_heading_params
+from cable_yaw.scenario.heading import HEADING_FIXED, make_heading_params
 
 
 def test_the_command_is_the_held_yaw_at_every_time_and_place():

@@ -262,7 +262,7 @@ def test_diverged_log_shorter_than_the_window(tmp_path):
     assert m["samples_in_window"] == 19
     assert m["quadrotor_tilt_rmse_deg"] == pytest.approx([math.degrees(0.1)] * 4, rel=1e-13)
     assert m["min_tension"] == 3.0
-    log = load_run(write_run(tmp_path / "run.h5", d, attrs))
+    log = load_run(write_run(tmp_path / "run.h5", d | compute_errors(d), attrs))  # the writer computes none
     assert compute_metrics(log, (0.0, 150.0)) == m
 
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from cable_yaw.config import DisturbanceConfig, HeadingConfig, TrajectoryConfig
+from cable_yaw.control.heading import heading_command
 from cable_yaw.params import ParameterError
 from cable_yaw.scenario import (
     PREP_LITERAL,
@@ -16,7 +17,6 @@ from cable_yaw.scenario import (
     VIEWPOINT_FROM_DESIRED,
     disturbance,
     disturbance_np,
-    heading_command,
     make_disturbance_params,
     make_heading_params,
     make_traj_params,

@@ -257,8 +257,9 @@ def test_bad_trajectory_configs_are_refused_in_one_line(cfg, field):
 
 
 def test_control_does_not_import_the_trajectories():
-    """The controller reads the reference table (cable_yaw.reference); it imports no trajectory
-    code (scenario.heading, the quadrotor heading commands, is the one scenario import left)."""
+    """The controller reads the reference table (cable_yaw.reference); it imports no scenario
+    code at all (the heading law lives in control/heading.py; tests/test_layers.py checks
+    every layer)."""
     for path in (ROOT / "cable_yaw" / "control").glob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
             if (
@@ -266,7 +267,7 @@ def test_control_does_not_import_the_trajectories():
                 and node.module
                 and node.module.startswith("cable_yaw.scenario")
             ):
-                assert node.module == "cable_yaw.scenario.heading", (path.name, node.module)
+                raise AssertionError((path.name, node.module))
 
 
 class Bob(PreparedPath):

@@ -13,6 +13,7 @@ import math
 
 from cable_yaw._jit import jit
 from cable_yaw.control.feedforward import dirty_derivative3
+from cable_yaw.control.heading import heading_command
 from cable_yaw.control.params import (
     ACCEL_MEASURED_FD,
     ACCEL_ORACLE,
@@ -51,7 +52,6 @@ from cable_yaw.geometry import (
 from cable_yaw.plant.dynamics import attachment_acceleration
 from cable_yaw.plant.state import SLOT_V0, SLOT_W0, cable_direction, cable_length, cable_state, payload_state
 from cable_yaw.reference import reference_row
-from cable_yaw.scenario.heading import heading_command
 
 
 @jit(inline="always")

@@ -7,7 +7,8 @@
   preparatory phase (§11.3), figure-eight (56)/(57), heading (58)),
   :mod:`~cable_yaw.scenario.waypoints` (septic spline through points) and
   :mod:`~cable_yaw.scenario.step` (hover and step).
-* :mod:`~cable_yaw.scenario.heading`: quadrotor heading commands b1d,i (§11.4).
+* :mod:`~cable_yaw.scenario.heading`: the parameters of the quadrotor heading commands b1d,i
+  (§11.4; the law: :mod:`cable_yaw.control.heading`).
 * :mod:`~cable_yaw.scenario.disturbance`: the disturbances (59) (§11.5).
 
 Each ``make_*_params`` validates a config dataclass of :mod:`cable_yaw.config` and returns a
@@ -24,7 +25,6 @@ from cable_yaw.scenario.heading import (
     VIEWPOINT_FROM_ACTUAL,
     VIEWPOINT_FROM_DESIRED,
     HeadingParams,
-    heading_command,
     make_heading_params,
 )
 from cable_yaw.scenario.reference import PreparedPath, Trajectory, build_reference_table
@@ -55,7 +55,6 @@ __all__ = [
     "build_reference_table",
     "disturbance",
     "disturbance_np",
-    "heading_command",
     "make_disturbance_params",
     "make_heading_params",
     "make_traj_params",

@@ -1,4 +1,5 @@
-"""Heading (yaw) commands b1d,i of the quadrotors (``docs/MODEL.md`` §11.4).
+"""Heading (yaw) commands b1d,i of the quadrotors (``docs/MODEL.md`` §11.4): their parameters.
+The law itself is :func:`cable_yaw.control.heading.heading_command` (the controller's yaw input).
 
 Until the yaw switch tau0 (start of lap 2) every quadrotor heads along the payload heading psi0d
 (58); from tau0 on, quadrotor i heads horizontally from its position towards its viewpoint V_i
@@ -17,7 +18,6 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from cable_yaw._jit import jit
 from cable_yaw.config import HeadingConfig, default_viewpoints
 from cable_yaw.registry import HEADING_MODES, VIEWPOINT_FROM
 from cable_yaw.validate import choice, fail, positive
@@ -78,32 +78,3 @@ def _fixed_yaw(value: Any) -> float:
     if not math.isfinite(v):
         fail("heading.fixed_yaw_deg", value, "must be a finite angle (deg) or null (the payload's heading)")
     return math.radians(v)
-
-
-@jit(inline="always")
-def heading_command(tau, tau0, psi0d, x_i, i, HP, b1d_prev):
-    """Heading command b1d,i of quadrotor ``i`` (§11.4), a unit inertial 3-tuple.
-
-    ``tau < tau0`` (s): (cos psi0d, sin psi0d, 0) with psi0d (rad) the payload heading (58).
-    ``tau >= tau0``: normalise((I - e3 e3^T)(V_i - x_i)), ``x_i`` the quadrotor position (3-tuple,
-    m, inertial; actual or desired according to ``HP.viewpoint_from``, chosen by the caller); if
-    that horizontal distance is below ``HP.min_distance`` the previous command ``b1d_prev`` is
-    returned unchanged.
-
-    ``HP.mode == HEADING_FIXED``: (cos psi, sin psi, 0) at all times, psi = ``HP.fixed_yaw``, or
-    if that is NaN the previous command, the first one being the payload heading psi0d.
-    """
-    if HP.mode == HEADING_FIXED:
-        if not math.isnan(HP.fixed_yaw):
-            return (math.cos(HP.fixed_yaw), math.sin(HP.fixed_yaw), 0.0)
-        if b1d_prev[0] == 0.0 and b1d_prev[1] == 0.0:  # the first update (CS.b1d starts at zero)
-            return (math.cos(psi0d), math.sin(psi0d), 0.0)
-        return b1d_prev
-    if tau < tau0:
-        return (math.cos(psi0d), math.sin(psi0d), 0.0)
-    dx = HP.viewpoints[i, 0] - x_i[0]
-    dy = HP.viewpoints[i, 1] - x_i[1]
-    d = math.sqrt(dx * dx + dy * dy)
-    if d < HP.min_distance:
-        return b1d_prev
-    return (dx / d, dy / d, 0.0)
