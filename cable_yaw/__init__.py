@@ -25,7 +25,7 @@ except PackageNotFoundError:  # running from a source tree that was not installe
 
 def compose(overrides: list[str] | None = None) -> RunConfig:
     """The typed run config that ``cable-yaw run OVERRIDES`` would use."""
-    from cable_yaw.cli import compose as _compose
+    from cable_yaw.cli.app import compose as _compose
 
     return _compose(overrides)
 

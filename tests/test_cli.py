@@ -151,7 +151,7 @@ def test_run_config_conversion_equals_omegaconf(overrides):
     from hydra import compose as hydra_compose
     from hydra import initialize_config_dir
 
-    from cable_yaw.cli import CONF_DIR, _with_searchpath, to_run_config
+    from cable_yaw.cli.app import CONF_DIR, _with_searchpath, to_run_config
     from cable_yaw.runs.provenance import config_yaml
 
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):

@@ -8,7 +8,14 @@ from pathlib import Path
 
 import pytest
 
-from cable_yaw.cli import CONF_DIR, EXPERIMENTS_DIR, _expand_sweep, _with_searchpath, compose, to_run_config
+from cable_yaw.cli.app import (
+    CONF_DIR,
+    EXPERIMENTS_DIR,
+    _expand_sweep,
+    _with_searchpath,
+    compose,
+    to_run_config,
+)
 from cable_yaw.sim.runner import prepare
 
 CONF = Path(CONF_DIR)

@@ -284,7 +284,7 @@ def test_a_held_sweep_folder_is_refused(tmp_path):
 def test_default_run_folders_of_the_same_second_differ():
     from hydra import compose, initialize_config_dir
 
-    from cable_yaw.cli import CONF_DIR
+    from cable_yaw.cli.app import CONF_DIR
 
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         dirs = {str(compose("config", return_hydra_config=True).hydra.run.dir) for _ in range(3)}

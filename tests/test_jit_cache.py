@@ -106,7 +106,15 @@ def test_kernel_sources_cover_every_compiled_module_and_what_it_imports():
     }
     assert defining <= files
     assert {"_jit.py", "geometry.py", "control/params.py", "plant/state.py", "config.py"} <= files
-    assert not files & {"cli.py", "analysis/plots.py", "analysis/metrics.py", "sim/runner.py", "__init__.py"}
+    assert not files & {
+        "cli/__init__.py",
+        "cli/app.py",
+        "cli/commands.py",
+        "analysis/plots.py",
+        "analysis/metrics.py",
+        "sim/runner.py",
+        "__init__.py",
+    }
     # the log schema is hashed exactly when a kernel module imports it (the log buffers' shapes)
     importers = [f for f in defining if "from cable_yaw.io.runlog import" in (PACKAGE / f).read_text()]
     assert ("io/runlog.py" in files) == bool(importers)

@@ -14,7 +14,8 @@ import pytest
 from cable_yaw import config as cf
 from cable_yaw import registry as R
 from cable_yaw import validate
-from cable_yaw.cli import compose, main
+from cable_yaw.cli import main
+from cable_yaw.cli.app import compose
 from cable_yaw.config import RunConfig
 from cable_yaw.control.attitude import DISPATCHED_CONTROLLERS, attitude_update
 from cable_yaw.control.params import make_control_params

@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 from hydra.core.utils import JobReturn, JobStatus
 
-from cable_yaw.cli import skipped_line
+from cable_yaw.cli.app import skipped_line
 
 SLURM = Path(__file__).parent / "slurm"
 

@@ -169,7 +169,7 @@ def test_parallel_launchers_get_the_kept_configs_not_a_copy_per_job():
 
     from hydra import compose, initialize_config_dir
 
-    from cable_yaw.cli import CONF_DIR
+    from cable_yaw.cli.app import CONF_DIR
     from hydra_plugins.cable_yaw_sweeper.sweeper import PrecomposedConfigLoader
 
     jobs = [[f"gains.ky={k}"] for k in ("0.1", "0.2", "0.3")]

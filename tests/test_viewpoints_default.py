@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from cable_yaw.cli import compose
+from cable_yaw.cli.app import compose
 from cable_yaw.config import HeadingConfig, PlantConfig, RunConfig, default_viewpoints
 from cable_yaw.params import ParameterError
 from cable_yaw.scenario.heading import make_heading_params

@@ -1,6 +1,8 @@
-"""The command line: ``cable-yaw run [overrides]`` (a Hydra app; ``-m`` for multirun).
+"""The Hydra app behind ``cable-yaw run [overrides]`` (``-m`` for multirun): the schemas' store,
+composition, the conversion to :class:`~cable_yaw.config.RunConfig`, the ``@hydra.main`` task and
+the validation of every job of a sweep; and the error reporting the other front ends share.
 
-Hydra lives here and in our sweeper plugin (hydra_plugins/cable_yaw_sweeper) and nowhere else. Every
+Hydra lives in this package and in our sweeper plugin (hydra_plugins/cable_yaw_sweeper). Every
 job of the command (one, or each combination of a sweep) is composed and validated before anything
 runs, so a bad input is refused with one line naming the field and what is allowed, exit status 2,
 and no output directory: a single run here before Hydra starts, a sweep's jobs by the sweeper (which
@@ -29,27 +31,8 @@ from omegaconf.errors import OmegaConfBaseException, ValidationError
 from cable_yaw.config import TRAJECTORY_SCHEMAS, RunConfig, TrajectoryBaseConfig, from_dict
 from cable_yaw.params import ParameterError
 
-CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
-EXPERIMENTS_DIR = str(Path(__file__).resolve().parent.parent / "experiments")
-USAGE = """usage: cable-yaw COMMAND [ARGS]
-
-commands:
-  tables [OVERRIDES] [--out DIR]
-                         reproduce Tables 5 and 6 (and the labelled fast-feasible table) under the
-                         working and the paper-literal allocation readings; reuses finished runs.
-                         Writes Markdown, CSV and LaTeX to outputs/tables/.
-  figures [OVERRIDES] [--out DIR]
-                         Figures 7-12 (and their T = 12 s versions) and the speed-sweep figure, as
-                         PNG and PDF in outputs/figures/ (runs shared with `tables`).
-  plot RUN.h5 [--out DIR]        overview and snapshot figures of any run
-  animate RUN.h5 [--out FILE]    a GIF (or .mp4 with ffmpeg) of a run
-  sweep-report MULTIRUN_DIR      one row per job (CSV, Markdown) and plots over the swept parameters
-  run [-m] [OVERRIDES]   simulate one run (or, with -m, a Hydra multirun sweep); writes run.h5 and
-                         metrics.json in the run's output directory. Examples:
-                           cable-yaw run controller=dygc traj=fast
-                           cable-yaw run -m controller=gc,dygc gains.ky=0.1,0.3,1
-                         Hydra's own flags work too: --cfg job, --help, hydra.run.dir=DIR.
-"""
+CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
+EXPERIMENTS_DIR = str(Path(__file__).resolve().parents[2] / "experiments")
 
 
 def _store_schemas() -> None:
@@ -71,8 +54,6 @@ EXIT_OS_ERROR = 1  # the system failed a command (a full disk, an unreadable fil
 MAX_LINE = 400  # characters of an error line (a pasted 20 kB value is cut, its length said)
 # labels that reach file and folder names: a letter or digit, then letters, digits and _ . + , = -
 LABEL_RE = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+,=-]{0,63}")
-# what a table means: the runs behind Tables 5 and 6 choose these; an override of them is refused
-TABLE_KEYS = ("controller", "traj", "controller.name", "controller.allocation", "controller.yaw_antiwindup")
 _statuses: list[str] = []  # statuses of the jobs this process ran
 
 
@@ -489,193 +470,3 @@ def _launch(args: list[str]) -> int:
         _error(f"cannot write {_os_error(exc)}")
         return EXIT_OS_ERROR
     return EXIT_INTERRUPTED if "interrupted" in _statuses else 0
-
-
-def _split_out(args: list[str], default: str) -> tuple[list[str], Path]:
-    out = default
-    rest = []
-    it = iter(args)
-    for a in it:
-        if a == "--out":
-            out = next(it, None)
-            if out is None:
-                raise UsageError("--out needs a directory")
-        elif a.startswith("--out="):
-            out = a.split("=", 1)[1]
-        else:
-            rest.append(a)
-    return rest, Path(out)
-
-
-def _table_overrides(overrides: list[str]) -> list[str]:
-    """Refuse an override that would change what a table means (which controller, which
-    trajectory, which allocation reading: the tables choose those); return the others, which
-    label the output."""
-    for o in overrides:
-        key = o.partition("=")[0].lstrip("+~")
-        if key in TABLE_KEYS or key.startswith("traj.") or key.startswith("hydra"):
-            raise UsageError(
-                f"{_cut(o, 80)}: the tables choose {key} themselves (Table 5 is the slow path, Table 6"
-                " the fast one, GC against DYGC under both allocation readings); for other runs use"
-                " `cable-yaw run`"
-            )
-    return list(overrides)
-
-
-def _campaign_jobs(jobs: list) -> list:
-    """Validate every job of a campaign like `run` does (labels, size, values)."""
-    for job in jobs:
-        check_config(job.cfg)
-    return jobs
-
-
-def _cmd_tables(args: list[str]) -> int:
-    from cable_yaw.runs.tables_job import reproduce_tables
-
-    try:
-        overrides, out = _split_out(args, "outputs/tables")
-        _check_writable(str(out), "--out")
-        extra = _table_overrides(overrides)
-        jobs = _campaign_jobs(tables_jobs(extra))
-    except (UsageError, HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
-        _error(_one_line(exc))
-        return 2
-    reproduce_tables(jobs, out, extra=extra)
-    return 0
-
-
-def _cmd_figures(args: list[str]) -> int:
-    from cable_yaw.runs.figures_job import reproduce_figures, speed_sweep_jobs
-
-    try:
-        overrides, out = _split_out(args, "outputs/figures")
-        _check_writable(str(out), "--out")
-        extra = _table_overrides(overrides)
-        for o in extra:  # the figures plot time series: every dataset at the full rate
-            key, _, value = o.partition("=")
-            if key.lstrip("+~") == "sim.log" and value != "full":
-                raise UsageError(f"{_cut(o, 80)}: the figures plot time series and need sim.log=full")
-        jobs, speed = _campaign_jobs(tables_jobs(extra)), _campaign_jobs(speed_sweep_jobs(compose, extra))
-    except (UsageError, HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
-        _error(_one_line(exc))
-        return 2
-    reproduce_figures(jobs, speed, out, Path("outputs/tables/runs"), extra=extra)
-    return 0
-
-
-def _run_file(args: list[str], what: str) -> tuple[Path, Path | None]:
-    rest, out = _split_out(args, "")
-    if len(rest) != 1:
-        raise UsageError(f"{what} takes one RUN.h5 (got {len(rest)} arguments)")
-    path = Path(rest[0])
-    if path.is_dir():
-        path = path / "run.h5"
-    from cable_yaw.io.runlog import RunLogError, load_run
-
-    try:
-        log = load_run(path)
-    except (RunLogError, OSError) as exc:
-        raise UsageError(_one_line(exc)) from None
-    if log.form != "full":  # the overview and the snapshots need every dataset at the full rate
-        raise UsageError(
-            f"{_cut(str(path), 200)}: a {log.form} log (sim.log={log.form}) holds only the metrics' inputs at"
-            f" {log.attrs.get('sample_hz', 0):g} Hz; {what} needs a full log (run again with sim.log=full)"
-        )
-    out_path = out if str(out) not in ("", ".") else None
-    if out_path is not None:
-        _check_writable(str(out_path if what == "plot" else out_path.parent), "--out")
-    return path, out_path
-
-
-def _cmd_plot(args: list[str]) -> int:
-    from cable_yaw.analysis.plots import plot_run
-
-    path, out = _run_file(args, "plot")
-    for p in plot_run(path, out):
-        print(p)
-    return 0
-
-
-def _cmd_animate(args: list[str]) -> int:
-    from cable_yaw.analysis.animate import animate_run
-
-    path, out = _run_file(args, "animate")
-    try:
-        print(animate_run(path, out))
-    except (ValueError, RuntimeError) as exc:
-        raise UsageError(_one_line(exc)) from None
-    return 0
-
-
-def _cmd_sweep_report(args: list[str]) -> int:
-    from cable_yaw.analysis.sweeps import SWEEP_FOLDER, collect, sweep_report
-
-    rest, out = _split_out(args, "")
-    if len(rest) != 1 or not Path(rest[0]).is_dir():
-        raise UsageError(f"sweep-report takes one MULTIRUN_DIR ({SWEEP_FOLDER})")
-    if not len(collect(rest[0])):
-        raise UsageError(f"{_cut(rest[0], 200)} holds no sweep job: {SWEEP_FOLDER}")
-    if str(out) not in ("", "."):
-        _check_writable(str(out), "--out")
-    df, paths = sweep_report(rest[0], out if str(out) not in ("", ".") else None)
-    counts = df["status"].value_counts().to_dict() if len(df) else {}
-    print(f"{len(df)} jobs ({', '.join(f'{v} {k}' for k, v in counts.items())}); report:")
-    for p in paths:
-        print(f"  {p}")
-    return 0
-
-
-def tables_jobs(extra: list[str]):
-    """The runs behind the tables: {working, literal} allocation readings x {slow, fast,
-    fast_feasible} x {gc, dygc, tilt_prioritized}, each composed from conf/ with the user's extra
-    overrides."""
-    from cable_yaw.runs.campaign import Job
-    from cable_yaw.runs.tables_job import CONTROLLERS, READINGS, SCENARIOS
-
-    jobs = []
-    for reading, reading_overrides in READINGS.items():
-        for traj in SCENARIOS:
-            for ctrl in CONTROLLERS:
-                ov = [f"controller={ctrl}", f"traj={traj}", *reading_overrides, *extra]
-                jobs.append(Job(f"{reading}_{traj}_{ctrl}", compose(ov), ov))
-    return jobs
-
-
-def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
-    if not argv or argv[0] in ("-h", "--help", "help"):
-        print(USAGE)
-        return 0 if argv else 2
-    cmd, rest = argv[0], argv[1:]
-    if cmd == "run":
-        try:
-            return _cmd_run(rest)
-        except UsageError as exc:
-            _error(str(exc))
-            return 2
-        except KeyboardInterrupt:  # before Hydra started (composing, validating)
-            print("cable-yaw: interrupted (Ctrl-C)", file=sys.stderr)
-            return EXIT_INTERRUPTED
-    commands = {
-        "tables": _cmd_tables, "figures": _cmd_figures, "plot": _cmd_plot, "animate": _cmd_animate,
-        "sweep-report": _cmd_sweep_report,
-    }  # fmt: skip
-    if cmd in commands:
-        try:
-            return commands[cmd](rest)
-        except UsageError as exc:
-            _error(str(exc))
-            return 2
-        except KeyboardInterrupt:  # runs already finished are kept; the interrupted one is logged as such
-            print(f"cable-yaw: {cmd} interrupted (Ctrl-C)", file=sys.stderr)
-            return EXIT_INTERRUPTED
-        except OSError as exc:  # the edge: a full disk, a file where a folder belongs, ...
-            _error(f"{cmd}: {_os_error(exc)}")
-            return EXIT_OS_ERROR
-    allowed = ", ".join(["run", *commands])
-    _error(f"unknown command {_cut(repr(cmd), 60)}; allowed: {allowed} (see cable-yaw --help)")
-    return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

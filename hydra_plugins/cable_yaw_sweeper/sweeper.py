@@ -1,7 +1,7 @@
 """Hydra's basic sweeper, composing each job once.
 
 Hydra composes every job of a sweep twice (the sweeper checks that it composes, the launcher composes it
-again to run it). This sweeper composes and validates every job (:func:`cable_yaw.cli.validate_sweep_job`)
+again to run it). This sweeper composes and validates every job (:func:`cable_yaw.cli.app.validate_sweep_job`)
 before it creates the sweep directory or runs anything, keeps the composed configs, and hands them to
 the launcher through a config loader that returns the kept config for a job's overrides instead of
 composing it again. Jobs that differ from an already composed job only in plain values (``key=value``
@@ -261,7 +261,7 @@ class CableYawSweeper(BasicSweeper):
         super().setup(hydra_context=context, task_function=task_function, config=config)
 
     def sweep(self, arguments: list[str]) -> Any:
-        from cable_yaw.cli import validate_sweep_job
+        from cable_yaw.cli.app import validate_sweep_job
 
         assert self.config is not None and self.launcher is not None and self.hydra_context is not None
         parser = OverridesParser.create(config_loader=self.precomposed.loader)

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 
 from cable_yaw import load_run
-from cable_yaw.cli import SKIPPED_MARK
+from cable_yaw.cli.app import SKIPPED_MARK
 
 
 def fail(msg: str) -> None:
