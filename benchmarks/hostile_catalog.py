@@ -281,12 +281,12 @@ SLOW_WRITE = """
 import sys, time
 from pathlib import Path
 from cable_yaw.io import runlog
-real, marker = runlog._atomic_write, Path(sys.argv[1])
+real, marker = runlog.atomic_write, Path(sys.argv[1])
 def slow(path, write, fsync=True):
     def w(tmp):
         write(tmp); marker.touch(); time.sleep(3.0)
     return real(path, w, fsync)
-runlog._atomic_write = slow
+runlog.atomic_write = slow
 from cable_yaw.cli import main
 sys.exit(main(sys.argv[2:]))
 """

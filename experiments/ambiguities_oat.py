@@ -18,7 +18,8 @@ import pandas as pd
 
 from cable_yaw import compose
 from cable_yaw.analysis.metrics import compute_metrics
-from cable_yaw.io.runlog import load_run, write_text_atomic
+from cable_yaw.io.atomic import write_text_atomic
+from cable_yaw.io.runlog import load_run
 from cable_yaw.runs.campaign import Job, run_campaign
 
 VARIANTS: dict[str, list[str]] = {

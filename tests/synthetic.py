@@ -7,7 +7,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from cable_yaw.analysis.errors import compute_errors
-from cable_yaw.io.runlog import ERROR_PATHS, SCHEMA
+from cable_yaw.io.schema import ERROR_PATHS, SCHEMA
 
 DT = 0.01
 

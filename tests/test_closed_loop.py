@@ -11,7 +11,7 @@ import pytest
 from cable_yaw import compose, load_run, simulate
 from cable_yaw import registry as R
 from cable_yaw.config import RunConfig
-from cable_yaw.io.runlog import SCHEMA
+from cable_yaw.io.schema import SCHEMA
 from cable_yaw.runs.run import run
 from cable_yaw.sim.runner import prepare
 

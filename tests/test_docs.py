@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from cable_yaw import config as cf
-from cable_yaw.io.runlog import SCHEMA
+from cable_yaw.io.schema import SCHEMA
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / "docs" / "MODEL.md"

@@ -160,7 +160,7 @@ SLOW_WRITE = """
 import sys, time
 from pathlib import Path
 from cable_yaw.io import runlog
-real = runlog._atomic_write
+real = runlog.atomic_write
 marker = Path(sys.argv[1])
 def slow(path, write, fsync=True):
     def write_then_wait(tmp):
@@ -168,7 +168,7 @@ def slow(path, write, fsync=True):
         marker.touch()  # the temporary file is written: Ctrl-C arrives now
         time.sleep(3.0)
     return real(path, write_then_wait, fsync)
-runlog._atomic_write = slow
+runlog.atomic_write = slow
 from cable_yaw.cli import main
 sys.exit(main(sys.argv[2:]))
 """

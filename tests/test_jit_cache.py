@@ -116,6 +116,6 @@ def test_kernel_sources_cover_every_compiled_module_and_what_it_imports():
         "__init__.py",
     }
     # the log schema is hashed exactly when a kernel module imports it (the log buffers' shapes)
-    importers = [f for f in defining if "from cable_yaw.io.runlog import" in (PACKAGE / f).read_text()]
-    assert ("io/runlog.py" in files) == bool(importers)
+    importers = [f for f in defining if "from cable_yaw.io.schema import" in (PACKAGE / f).read_text()]
+    assert ("io/schema.py" in files) == bool(importers)
     assert len(_jit.KERNEL_SOURCES_HASH) == 64

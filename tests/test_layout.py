@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cable_yaw.io.runlog import SCHEMA
+from cable_yaw.io.schema import SCHEMA
 from cable_yaw.params import make_plant_params
 from cable_yaw.plant import state as st
 from cable_yaw.plant.dynamics import rhs

@@ -17,7 +17,8 @@ from cable_yaw import compose
 from cable_yaw.analysis.metrics import compute_metrics
 from cable_yaw.analysis.sweeps import job_row
 from cable_yaw.cli import main
-from cable_yaw.io.runlog import SUMMARY_PATHS, RunLogError, load_run, write_run
+from cable_yaw.io.runlog import RunLogError, load_run, write_run
+from cable_yaw.io.schema import SUMMARY_PATHS
 from cable_yaw.params import ParameterError
 from cable_yaw.runs import campaign
 from cable_yaw.runs.run import run

@@ -14,17 +14,15 @@ import yaml
 
 from cable_yaw.analysis.errors import compute_errors
 from cable_yaw.io import runlog
-from cable_yaw.io.runlog import (
+from cable_yaw.io.atomic import write_json_atomic
+from cable_yaw.io.runlog import RunLogError, load_run, write_run
+from cable_yaw.io.schema import (
     ERROR_PATHS,
     OPTIONAL_ROOT_ATTRIBUTES,
     ROOT_ATTRIBUTES,
     SCHEMA,
     SCHEMA_ID,
-    RunLogError,
-    load_run,
     schema_markdown,
-    write_json_atomic,
-    write_run,
 )
 from tests.synthetic import make_attrs, make_datasets
 

@@ -28,6 +28,7 @@ from cable_yaw.analysis.plots import (
     status_text,
     status_time,
 )
+from cable_yaw.io.atomic import atomic_write
 from cable_yaw.io.runlog import RunLog, load_run
 
 __all__ = ["DEFAULT_T_RANGE", "MAX_FRAMES", "TopView", "animate_run", "frame_indices"]
@@ -250,14 +251,11 @@ def animate_run(
     idx = frame_indices(log, fps, speed, t_range, max_frames)
     fig, update = _build(log, idx, invert_y, dpi)
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_path.with_name(f".{out_path.stem}.tmp-{os.getpid()}{suffix}")
-    try:
+
+    def write(tmp: Path) -> None:
         if suffix == ".gif":
             _write_gif(fig, update, idx, tmp, fps)
         else:
             _write_mp4(fig, update, idx, tmp, fps, dpi)
-        os.replace(tmp, out_path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return out_path
+
+    return atomic_write(out_path, write, tmp_suffix=suffix)  # ffmpeg picks the format by the extension

@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 
 from cable_yaw.analysis.errors import compute_errors
-from cable_yaw.io.runlog import ERROR_PATHS, RunLog, RunLogError, yaml_load
+from cable_yaw.io.runlog import RunLog, RunLogError, yaml_load
+from cable_yaw.io.schema import ERROR_PATHS
 
 __all__ = ["DEFAULT_ROTOR_THRUST_MAX", "SATURATION_TOL", "WINDOW_TOL", "compute_metrics"]
 

@@ -32,6 +32,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from cable_yaw.analysis.metrics import DEFAULT_ROTOR_THRUST_MAX, SATURATION_TOL, config_lookup
+from cable_yaw.io.atomic import atomic_write
 from cable_yaw.io.runlog import RunLog, load_run
 
 __all__ = [
@@ -560,23 +561,16 @@ def save_figure(
     formats: Sequence[str] = ("png", "pdf"),
     dpi: float = 150.0,
 ) -> list[Path]:
-    """Write ``fig`` as ``<path>.<fmt>`` for each format, atomically (a temporary file in the
-    same directory, then renamed); parent directories are created. Returns the paths."""
+    """Write ``fig`` as ``<path>.<fmt>`` for each format, atomically
+    (:func:`cable_yaw.io.atomic.atomic_write`); parent directories are created. Returns the paths."""
     base = Path(path_without_suffix)
     base.parent.mkdir(parents=True, exist_ok=True)
     out: list[Path] = []
     for fmt in formats:
         fmt = fmt.lower().lstrip(".")
-        path = base.with_name(f"{base.name}.{fmt}")
-        tmp = base.with_name(f".{base.name}.{fmt}.tmp-{os.getpid()}")
         kw: dict[str, Any] = {"metadata": {"CreationDate": None}} if fmt == "pdf" else {}
-        try:
-            fig.savefig(tmp, format=fmt, dpi=dpi, **kw)
-            os.replace(tmp, path)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
-        out.append(path)
+        path = base.with_name(f"{base.name}.{fmt}")
+        out.append(atomic_write(path, lambda tmp, f=fmt, k=kw: fig.savefig(tmp, format=f, dpi=dpi, **k)))
     return out
 
 

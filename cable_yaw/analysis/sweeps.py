@@ -16,7 +16,9 @@ import numpy as np
 import pandas as pd
 
 from cable_yaw.analysis.metrics import compute_metrics
-from cable_yaw.io.runlog import RESULT_STATUSES, RunLogError, load_run, write_text_atomic, yaml_load
+from cable_yaw.io.atomic import write_text_atomic
+from cable_yaw.io.runlog import RunLogError, load_run, yaml_load
+from cable_yaw.io.schema import RESULT_STATUSES
 
 # metrics plotted by default: the paper's key quantities (Q2/Q3 are the inner quadrotors)
 PLOTTED = (

@@ -18,7 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from cable_yaw.analysis.metrics import compute_metrics
-from cable_yaw.io.runlog import load_run, write_text_atomic
+from cable_yaw.io.atomic import write_text_atomic
+from cable_yaw.io.runlog import load_run
 
 
 @dataclass(frozen=True)

@@ -69,6 +69,3 @@ def main(argv: list[str] | None = None) -> int:
     _error(f"unknown command {_cut(repr(cmd), 60)}; allowed: {allowed} (see cable-yaw --help)")
     return 2
 
-
-if __name__ == "__main__":
-    sys.exit(main())

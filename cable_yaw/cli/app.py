@@ -373,7 +373,7 @@ def skipped_line(tag: str, status: str, out_dir: Path | str) -> str:
 
 
 def _record_failed_job(out_dir: Path, exc: BaseException) -> None:
-    from cable_yaw.io.runlog import write_json_atomic
+    from cable_yaw.io.atomic import write_json_atomic
 
     reason = _os_error(exc) if isinstance(exc, OSError) else _one_line(exc)
     try:

@@ -1,4 +1,5 @@
-"""The HDF5 run log ``run.h5`` (schema ``cable-yaw/1``): a contract read by outside tools.
+"""The HDF5 run log ``run.h5`` (schema ``cable-yaw/1``, :mod:`cable_yaw.io.schema`): its writer,
+reader and their validation; a contract read by outside tools.
 
 One file per run, sampled at the log rate. Sample k is the state at t_k together with the forces
 and moments the plant applies at t_k. N = number of samples, n = number of quadrotors.
@@ -8,12 +9,11 @@ to). Attitudes R map body -> inertial; their columns are the body axes b1, b2, b
 coordinates. Every dataset carries the string attributes ``units``, ``frame`` (``inertial``,
 ``body`` or ``none`` for scalars) and ``description``.
 
-:data:`SCHEMA` (datasets) and :data:`ROOT_ATTRIBUTES` (root attributes) are the one home of the
-layout: the writer, the reader, the validation and :func:`schema_markdown` (the units table of the
-docs) are all driven by them.
+:data:`~cable_yaw.io.schema.SCHEMA` (datasets) and :data:`~cable_yaw.io.schema.ROOT_ATTRIBUTES`
+(root attributes) are the one home of the layout: the writer, the reader and the validation are
+driven by them. Files are written by :func:`cable_yaw.io.atomic.atomic_write`.
 
-Public API: :func:`write_run`, :func:`load_run` / :class:`RunLog`,
-:func:`write_json_atomic`, :class:`RunLogError`.
+Public API: :func:`write_run`, :func:`load_run` / :class:`RunLog`, :class:`RunLogError`.
 """
 
 from __future__ import annotations
@@ -22,8 +22,7 @@ import enum
 import json
 import math
 import os
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Iterator, Mapping
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -32,10 +31,24 @@ import h5py
 import numpy as np
 import yaml
 
-SCHEMA_ID = "cable-yaw/1"
-STATUSES = ("completed", "diverged", "interrupted")
-RESULT_STATUSES = ("completed", "diverged")  # what a finished run is; anything else runs again
-FRAMES = ("inertial", "body", "none")
+from cable_yaw.io.atomic import atomic_write, jsonable, plain_data
+from cable_yaw.io.schema import (
+    ALL_ROOT_ATTRIBUTES,
+    FORM_PATHS,
+    LOG_DTYPES,
+    LOG_FORMS,
+    ROOT_ATTRIBUTES,
+    ROOT_ATTRIBUTES_BY_NAME,
+    SCHEMA,
+    SCHEMA_BY_PATH,
+    SCHEMA_ID,
+    STATUSES,
+    SUMMARY_PATHS,
+    TIME_PATHS,
+    DatasetSpec,
+    stores_metrics,
+)
+
 # HDF5 >= 1.8 file-format objects: readable by every current HDF5 tool, no object timestamps.
 _LIBVER = ("v108", "v108")
 
@@ -65,176 +78,9 @@ def yaml_dump(obj: Any) -> str:
     return yaml.dump(obj, Dumper=_YAML_DUMPER, sort_keys=False, default_flow_style=None, allow_unicode=True)
 
 
-@dataclass(frozen=True)
-class DatasetSpec:
-    """One dataset of the log.
-
-    ``shape`` is a pattern: ``"N"`` (samples), ``"n"`` (quadrotors) or a fixed int per axis.
-    """
-
-    path: str
-    shape: tuple[str | int, ...]
-    units: str
-    frame: str
-    description: str
-
-    def expected_shape(self, N: int, n: int) -> tuple[int, ...]:
-        """The concrete shape for N samples and n quadrotors."""
-        return tuple(N if d == "N" else n if d == "n" else int(d) for d in self.shape)
-
-    @property
-    def shape_text(self) -> str:
-        """The pattern as text, e.g. ``(N, n, 3)``."""
-        return "(" + ", ".join(str(d) for d in self.shape) + ("," if len(self.shape) == 1 else "") + ")"
-
-
-def _d(path: str, shape: tuple[str | int, ...], units: str, frame: str, description: str) -> DatasetSpec:
-    return DatasetSpec(path, shape, units, frame, description)
-
-
-N3, N33, Nn, Nn3, Nn33 = ("N", 3), ("N", 3, 3), ("N", "n"), ("N", "n", 3), ("N", "n", 3, 3)
-
-#: Every dataset of ``cable-yaw/1``, in file order.
-SCHEMA: tuple[DatasetSpec, ...] = (
-    _d("time", ("N",), "s", "none", "t: time from the yaw switch (t = 0 at the start of lap 2; < 0 before)"),
-    _d("tau", ("N",), "s", "none", "tau: simulation time since the start of the takeoff phase"),
-    # payload
-    _d("payload/position", N3, "m", "inertial", "x0: payload position"),
-    _d("payload/velocity", N3, "m/s", "inertial", "v0: payload velocity"),
-    _d("payload/angular_velocity", N3, "rad/s", "body", "Omega0: payload angular velocity"),
-    _d("payload/attitude", N33, "1", "inertial", "R0: payload attitude (body -> inertial)"),
-    _d("payload/position_desired", N3, "m", "inertial", "x0d: desired payload position"),
-    _d("payload/velocity_desired", N3, "m/s", "inertial", "v0d: desired payload velocity"),
-    _d("payload/attitude_desired", N33, "1", "inertial", "R0d: desired payload attitude"),
-    _d("payload/force_desired", N3, "N", "inertial", "F_d: desired resultant force on the payload (26)"),
-    _d("payload/moment_desired", N3, "N m", "body", "M_d: desired resultant moment on the payload (28)"),
-    # cables
-    _d("cables/direction", Nn3, "1", "inertial", "q_i: unit vector from quadrotor i to its attachment point"),
-    _d("cables/angular_velocity", Nn3, "rad/s", "inertial", "omega_i: cable angular velocity"),
-    _d("cables/direction_desired", Nn3, "1", "inertial", "q_d,i: desired cable direction"),
-    _d("cables/length", Nn, "m", "none", "l_i: cable length"),
-    _d("cables/length_rate", Nn, "m/s", "none", "l_i dot: cable length rate"),
-    _d("cables/tension", Nn, "N", "none", "T_i: cable tension (> 0 taut; force on the payload -T_i q_i)"),
-    # quadrotors
-    _d("quadrotors/position", Nn3, "m", "inertial", "x_i: quadrotor position"),
-    _d("quadrotors/velocity", Nn3, "m/s", "inertial", "v_i: quadrotor velocity"),
-    _d("quadrotors/attitude", Nn33, "1", "inertial", "R_i: quadrotor attitude (body->inertial)"),
-    _d("quadrotors/attitude_desired", Nn33, "1", "inertial", "R_d,i = [b1c, b3d x b1c, b3d] (42)"),
-    _d("quadrotors/angular_velocity", Nn3, "rad/s", "body", "Omega_i: quadrotor angular velocity"),
-    _d("quadrotors/force_command", Nn3, "N", "inertial", "u_i: commanded thrust force vector"),
-    _d("quadrotors/heading_command", Nn3, "1", "inertial", "b1d,i: heading command (unit vector)"),
-    _d("quadrotors/thrust", Nn, "N", "none", "f_i: total thrust applied by the rotors (along -b3)"),
-    _d("quadrotors/moment", Nn3, "N m", "body", "M_i: moment applied by the rotors"),
-    _d("quadrotors/moment_command", Nn3, "N m", "body", "M_cmd,i: commanded moment (attitude layer)"),
-    _d("quadrotors/rotor_thrust", ("N", "n", 4), "N", "none", "f_i,j: actual rotor thrusts"),
-    _d("quadrotors/rotor_thrust_command", ("N", "n", 4), "N", "none", "f_cmd,i,j: rotor thrust commands"),
-    # disturbances applied by the plant (59)
-    _d("disturbances/payload_force", N3, "N", "inertial", "Delta_x0: disturbance force on the payload"),
-    _d("disturbances/payload_moment", N3, "N m", "body", "Delta_R0: disturbance moment on the payload"),
-    _d("disturbances/quadrotor_force", Nn3, "N", "inertial", "Delta_xi: disturbance force on quadrotor i"),
-    _d("disturbances/quadrotor_moment", Nn3, "N m", "body", "Delta_Ri: disturbance moment on quadrotor i"),
-    # estimator states (§7)
-    _d("estimates/payload_force", N3, "N", "inertial", "bar Delta_x0: estimated payload disturbance force"),
-    _d("estimates/payload_moment", N3, "N m", "body", "bar Delta_R0: estimated payload disturbance moment"),
-    _d("estimates/quadrotor_force", Nn3, "N", "inertial", "bar Delta_xi: estimated quadrotor disturbance"),
-    # errors (§13 (64), (65)); built by cable_yaw.analysis.errors.compute_errors
-    _d("errors/payload_position", N3, "m", "inertial", "e_x0 = x0 - x0d"),
-    _d("errors/payload_tilt", ("N",), "rad", "none", "arccos(clip(R0d e3 . R0 e3)) (64)"),
-    _d("errors/payload_heading", ("N",), "rad", "none", "arccos(clip(R0d e1 . R0 e1)) (64)"),
-    _d("errors/quadrotor_tilt", Nn, "rad", "none", "arccos(clip(b3d . b3)), b3d = R_d,i e3 (64)"),
-    _d("errors/quadrotor_heading", Nn, "rad", "none", "arccos(clip(b1c . b1)), b1c = R_d,i e1 (64)"),
-    _d("errors/cable_swing", Nn, "rad", "none", "alpha_i = arccos(clip(q_i . e3)) (65)"),
-)
-SCHEMA_BY_PATH: dict[str, DatasetSpec] = {s.path: s for s in SCHEMA}
-ERROR_PATHS: tuple[str, ...] = tuple(s.path for s in SCHEMA if s.path.startswith("errors/"))
-
-#: The log forms (``sim.log``): ``full`` holds every dataset of :data:`SCHEMA`; ``summary`` only
-#: :data:`SUMMARY_PATHS` (the time axes and what cable_yaw.analysis.metrics.compute_metrics reads),
-#: decimated, with the metrics of the full-rate samples as the root attribute ``metrics``.
-LOG_FORMS = ("full", "summary")
-#: The storage types (``sim.log_dtype``); :data:`TIME_PATHS` are float64 in every log.
-LOG_DTYPES = ("float64", "float32")
-TIME_PATHS = ("time", "tau")
-SUMMARY_PATHS: tuple[str, ...] = (
-    "time", "tau", "cables/tension", "quadrotors/rotor_thrust_command", *ERROR_PATHS,
-)  # fmt: skip
-FORM_PATHS: dict[str, tuple[str, ...]] = {"full": tuple(s.path for s in SCHEMA), "summary": SUMMARY_PATHS}
-
-
-def stores_metrics(log_form: str, log_dtype: str) -> bool:
-    """Whether a log of this form and dtype carries the root attribute ``metrics``: exactly when
-    its samples cannot reproduce the run's metrics bit for bit (decimated, or cast to float32)."""
-    return log_form != "full" or log_dtype != "float64"
-
-
-@dataclass(frozen=True)
-class AttrSpec:
-    """One root attribute: name, kind (``str``, ``int``, ``float``, ``yaml``, ``json_list``, or an
-    array shape pattern over ``n``), units and description."""
-
-    name: str
-    kind: str | tuple[str | int, ...]
-    units: str
-    description: str
-
-
-#: The root attributes of ``cable-yaw/1``, in file order.
-ROOT_ATTRIBUTES: tuple[AttrSpec, ...] = (
-    AttrSpec("schema", "str", "", f'"{SCHEMA_ID}"'),
-    AttrSpec("cable_yaw_version", "str", "", "package version that wrote the file"),
-    AttrSpec("git_commit", "str", "", "source commit (may carry a -dirty suffix, or 'unknown')"),
-    AttrSpec("created", "str", "", "UTC creation time, ISO 8601"),
-    AttrSpec("config", "yaml", "", "the resolved run configuration as YAML text (a mapping)"),
-    AttrSpec("overrides", "json_list", "", "the command-line overrides as a JSON list of strings"),
-    AttrSpec("controller", "str", "", "attitude controller name (e.g. dygc, gc)"),
-    AttrSpec("traj", "str", "", "trajectory name (e.g. slow, fast)"),
-    AttrSpec("status", "str", "", "completed | diverged | interrupted"),
-    AttrSpec("status_reason", "str", "", "why the run ended (free text)"),
-    AttrSpec("status_time", "float", "s", "t at which the run ended"),
-    AttrSpec("n_quadrotors", "int", "", "n"),
-    AttrSpec("attachment_points", ("n", 3), "m", "rho_i in the payload body frame"),
-    AttrSpec("masses", ("n+1",), "kg", "[m0, m1, ..., mn]"),
-    AttrSpec("inertias", ("n+1", 3, 3), "kg m^2", "[J0, J1, ..., Jn], each in its own body frame"),
-)
-#: Root attributes that describe the log's form (docs/RUNLOG.md, "Log forms"). Every log this
-#: version writes has ``log_form``, ``log_dtype`` and ``sample_hz``; a log without them (written
-#: before) is a full float64 log; ``metrics`` is present exactly in a summary log.
-OPTIONAL_ROOT_ATTRIBUTES: tuple[AttrSpec, ...] = (
-    AttrSpec("log_form", "str", "", "full | summary (absent: full)"),
-    AttrSpec("log_dtype", "str", "", "float64 | float32: the datasets but time, tau (absent: float64)"),
-    AttrSpec("sample_hz", "float", "Hz", "samples per second of the stored datasets"),
-    AttrSpec("metrics", "json_dict", "",
-             "summary or float32 logs: the run's metrics (JSON), from the float64 samples at sim.log_hz"),
-)  # fmt: skip
-ALL_ROOT_ATTRIBUTES = (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES)
-ROOT_ATTRIBUTES_BY_NAME: dict[str, AttrSpec] = {a.name: a for a in ALL_ROOT_ATTRIBUTES}
-
-
-def schema_markdown() -> str:
-    """The datasets of :data:`SCHEMA` as a Markdown table (path, shape, units, frame, meaning)."""
-    rows = ["| dataset | shape | units | frame | meaning |", "|---|---|---|---|---|"]
-    rows += [f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in SCHEMA]
-    return "\n".join(rows) + "\n"
-
-
 # --------------------------------------------------------------------------------------------
 # Validation (shared by the writer and the reader)
 # --------------------------------------------------------------------------------------------
-
-
-def _plain(obj: Any) -> Any:
-    """Nested numpy/tuple data -> plain Python (dict, list, float, int, bool, str, None)."""
-    if isinstance(obj, Mapping):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, Sequence) and not isinstance(obj, str | bytes):  # list, tuple, ListConfig
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _plain(obj.tolist())
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, Path):
-        return str(obj)
-    return obj
 
 
 def _one_line(text: str) -> str:
@@ -310,7 +156,7 @@ def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, An
                     raise RunLogError(msg) from None
                 cfg = {} if cfg is None else cfg
             elif isinstance(value, Mapping):
-                cfg = _plain(value)
+                cfg = plain_data(value)
                 try:
                     text = yaml_dump(cfg)
                 except yaml.YAMLError as exc:
@@ -322,7 +168,7 @@ def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, An
                 raise RunLogError("root attribute 'config' must be a YAML mapping")
             stored[a.name], parsed[a.name] = text, cfg
         elif a.kind == "json_list":
-            value = _plain(_json_attr(a.name, value))
+            value = plain_data(_json_attr(a.name, value))
             if not isinstance(value, list) or not all(isinstance(s, str) for s in value):
                 raise RunLogError("root attribute 'overrides' must be a list of strings")
             stored[a.name], parsed[a.name] = json.dumps(value), value
@@ -330,7 +176,7 @@ def _check_attrs(attrs: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, An
             value = _json_attr(a.name, value)
             if not isinstance(value, Mapping):
                 raise RunLogError(f"root attribute '{a.name}' must be a JSON object")
-            value = _jsonable(value)
+            value = jsonable(value)
             stored[a.name], parsed[a.name] = json.dumps(value, allow_nan=False), value
 
     parsed.setdefault("log_form", "full")
@@ -427,71 +273,6 @@ def _check_datasets(
         if np.isnan(t).any() or np.any(np.diff(t) <= 0.0):
             raise RunLogError(f"dataset '{name}' must be finite and strictly increasing")
     return out
-
-
-# --------------------------------------------------------------------------------------------
-# Atomic file writes
-# --------------------------------------------------------------------------------------------
-
-
-def _atomic_write(path: str | os.PathLike[str], write: Callable[[Path], None], fsync: bool = True) -> Path:
-    """Run ``write(tmp)`` on a temporary file next to ``path``, then rename it onto ``path``.
-
-    On any exception (including KeyboardInterrupt) the temporary file is removed, ``path`` is not
-    touched and the exception propagates.
-    """
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        write(tmp)
-        if fsync:
-            fd = os.open(tmp, os.O_RDONLY)
-            try:
-                os.fsync(fd)
-            finally:
-                os.close(fd)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    if fsync:  # make the rename itself durable (best effort: not every platform allows it)
-        try:
-            fd = os.open(path.parent, os.O_RDONLY)
-        except OSError:
-            return path
-        try:
-            os.fsync(fd)
-        except OSError:
-            pass
-        finally:
-            os.close(fd)
-    return path
-
-
-def _jsonable(obj: Any) -> Any:
-    obj = _plain(obj)
-    if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
-
-
-def write_json_atomic(path: str | os.PathLike[str], obj: Any, *, fsync: bool = True) -> Path:
-    """Write ``obj`` as indented JSON (UTF-8, trailing newline) to ``path`` atomically.
-
-    numpy scalars and arrays become numbers and lists; JSON has no NaN or infinity, so non-finite
-    floats are written as ``null``. Returns the path. Nothing is left behind on failure.
-    """
-    text = json.dumps(_jsonable(obj), indent=2, allow_nan=False, ensure_ascii=False) + "\n"
-    return write_text_atomic(path, text, fsync=fsync)
-
-
-def write_text_atomic(path: str | os.PathLike[str], text: str, *, fsync: bool = True) -> Path:
-    """Write UTF-8 text to ``path`` atomically (tables, reports). Returns the path."""
-    return _atomic_write(path, lambda tmp: tmp.write_bytes(text.encode("utf-8")), fsync)
 
 
 # --------------------------------------------------------------------------------------------
@@ -597,7 +378,7 @@ def write_run(
                 ds.attrs["frame"] = spec.frame
                 ds.attrs["description"] = spec.description
 
-    return _atomic_write(path, write, fsync)
+    return atomic_write(path, write, fsync)
 
 
 # --------------------------------------------------------------------------------------------

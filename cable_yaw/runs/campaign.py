@@ -22,7 +22,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from cable_yaw.config import RunConfig, plain
-from cable_yaw.io.runlog import RESULT_STATUSES, RunLogError, load_run, yaml_load
+from cable_yaw.io.runlog import RunLogError, load_run, yaml_load
+from cable_yaw.io.schema import RESULT_STATUSES
 from cable_yaw.runs.provenance import config_yaml, git_commit
 from cable_yaw.runs.run import run
 from cable_yaw.runs.size import check_prepared_size

@@ -17,7 +17,8 @@ from cable_yaw.analysis.plots import (
     save_figure,
 )
 from cable_yaw.analysis.report import make_console
-from cable_yaw.io.runlog import load_run, write_text_atomic
+from cable_yaw.io.atomic import write_text_atomic
+from cable_yaw.io.runlog import load_run
 from cable_yaw.runs.campaign import Job, run_campaign
 
 SPEED_PERIODS = (10.0, 10.5, 11.0, 12.0, 13.0, 14.0, 16.0, 20.0)

@@ -12,13 +12,9 @@ import numpy as np
 from cable_yaw import registry as R
 from cable_yaw.analysis.errors import compute_errors
 from cable_yaw.analysis.metrics import compute_metrics
-from cable_yaw.io.runlog import (
-    TIME_PATHS,
-    stores_metrics,
-    summary_datasets,
-    write_json_atomic,
-    write_run,
-)
+from cable_yaw.io.atomic import write_json_atomic
+from cable_yaw.io.runlog import summary_datasets, write_run
+from cable_yaw.io.schema import TIME_PATHS, stores_metrics
 from cable_yaw.runs.locks import deferred_sigint, lock_run_dir, remove_stale_temporaries
 from cable_yaw.runs.provenance import config_yaml, root_attributes
 from cable_yaw.runs.size import check_prepared_size

@@ -14,7 +14,8 @@ import numpy as np
 
 from cable_yaw import registry as R
 from cable_yaw.config import RunConfig
-from cable_yaw.io.runlog import FORM_PATHS, SCHEMA_BY_PATH, TIME_PATHS, available_memory, stores_metrics
+from cable_yaw.io.runlog import available_memory
+from cable_yaw.io.schema import FORM_PATHS, SCHEMA_BY_PATH, TIME_PATHS, stores_metrics
 from cable_yaw.params import make_plant_params, make_step_params
 from cable_yaw.scenario.trajectories import make_trajectory
 from cable_yaw.sim.runner import Prepared, log_choices, option_name

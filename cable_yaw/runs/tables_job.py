@@ -21,7 +21,7 @@ from cable_yaw.analysis.tables import (
     to_markdown,
     write_table,
 )
-from cable_yaw.io.runlog import write_text_atomic
+from cable_yaw.io.atomic import write_text_atomic
 from cable_yaw.runs.campaign import Job, run_campaign
 
 READINGS = {

@@ -24,7 +24,7 @@ from cable_yaw._jit import jit
 from cable_yaw.control.attitude import attitude_update
 from cable_yaw.control.cooperative import cooperative_update
 from cable_yaw.geometry import add, cross, matvec, row3, scale, sub
-from cable_yaw.io.runlog import SCHEMA_BY_PATH
+from cable_yaw.io.schema import SCHEMA_BY_PATH
 from cable_yaw.plant.actuators import rotor_wrench
 from cable_yaw.plant.state import (
     QUAD_R,
@@ -59,7 +59,7 @@ class DivergenceLimits(NamedTuple):
 
 
 # The log layout, defined once: each LogBuffers field and the dataset of the log schema it fills
-# (cable_yaw.io.runlog.SCHEMA gives that dataset's shape pattern, units and frame). The buffer
+# (cable_yaw.io.schema.SCHEMA gives that dataset's shape pattern, units and frame). The buffer
 # tuple, the buffers' shapes and the runner's field map all derive from this table; _log_sample
 # (compiled, by field name) fills them. The /errors/ datasets are computed after the run.
 LOG_LAYOUT: tuple[tuple[str, str], ...] = (
