@@ -10,7 +10,7 @@ import pytest
 from matplotlib.image import imread
 
 from cable_yaw import compose, load_run
-from cable_yaw.analysis import animate, plots
+from cable_yaw.analysis import animate, plots, scene
 from cable_yaw.analysis.plots import GID_STATUS, data_lines
 from cable_yaw.runs.run import run
 from cable_yaw.sim.runner import prepare
@@ -166,7 +166,7 @@ def test_run_overview(logs, tmp_path):
 def test_snapshots(logs, tmp_path):
     g = logs["dygc_slow"]
     times = [-0.5, 0.0, 1.0, 50.0]  # the last is outside the log
-    fig = plots.figure_snapshots(g, times)
+    fig = scene.figure_snapshots(g, times)
     assert len(fig.axes) == 4 and all(ax.name == "3d" for ax in fig.axes)
     assert "DYGC" in fig.get_suptitle() and "slow" in fig.get_suptitle()
     n = g.n
@@ -174,7 +174,7 @@ def test_snapshots(logs, tmp_path):
         labels = [ln.get_label() for ln in ax.get_lines()]
         assert "reference path" in labels and "payload rod" in labels and "viewpoints" in labels
         assert sum(lab.startswith("Q") for lab in labels) == n
-        k = plots.sample_index(g, t)
+        k = scene.sample_index(g, t)
         rod = next(ln for ln in ax.get_lines() if ln.get_label() == "payload rod")
         xs, ys, hs = rod.get_data_3d()
         centre = np.array([xs.mean(), ys.mean(), -hs.mean()])
@@ -190,17 +190,17 @@ def test_snapshots(logs, tmp_path):
     _check_png(paths[0])
     _check_pdf(paths[1])
     with pytest.raises(ValueError):
-        plots.figure_snapshots(g, [])
+        scene.figure_snapshots(g, [])
 
 
 def test_plot_run_writes_files(run_paths, tmp_path):
-    written = plots.plot_run(run_paths["dygc_slow"])
+    written = scene.plot_run(run_paths["dygc_slow"])
     default_dir = run_paths["dygc_slow"].parent / "figures"
     assert {p.name for p in written} == {"overview.png", "overview.pdf", "snapshots.png", "snapshots.pdf"}
     assert all(p.parent == default_dir and p.stat().st_size > 1000 for p in written)
     _check_png(default_dir / "snapshots.png")
     # a run that diverged before the yaw switch: still an overview and snapshots (its last seconds)
-    written = plots.plot_run(run_paths["gc_fast"], tmp_path / "div")
+    written = scene.plot_run(run_paths["gc_fast"], tmp_path / "div")
     assert {p.name for p in written} == {"overview.png", "overview.pdf", "snapshots.png", "snapshots.pdf"}
     _check_png(tmp_path / "div" / "overview.png")
 

@@ -1,7 +1,7 @@
 """An animation of one logged run, drawn from its HDF5 run log only.
 
 :func:`animate_run` shows a top view (seen from above) and a 3D view of the transport, the same
-drawing as :func:`~cable_yaw.analysis.plots.figure_snapshots`, one frame per subsampled log
+drawing as :func:`~cable_yaw.analysis.scene.figure_snapshots`, one frame per subsampled log
 instant. GIF is written with Pillow (frames quantised to a palette as they are drawn, so memory
 stays small); MP4 with matplotlib's ``FFMpegWriter`` when ``ffmpeg`` is on the PATH.
 """
@@ -19,15 +19,13 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from cable_yaw.analysis.plots import (
-    HEADING_ARROW_LENGTH,
-    Scene3D,
-    SceneGeometry,
     new_figure,
     quad_colour,
     run_title,
     status_text,
     status_time,
 )
+from cable_yaw.analysis.scene import HEADING_ARROW_LENGTH, Scene3D, SceneGeometry
 from cable_yaw.io.atomic import atomic_write
 from cable_yaw.io.runlog import RunLog, load_run
 

@@ -68,4 +68,3 @@ def main(argv: list[str] | None = None) -> int:
     allowed = ", ".join(["run", *commands])
     _error(f"unknown command {_cut(repr(cmd), 60)}; allowed: {allowed} (see cable-yaw --help)")
     return 2
-

@@ -113,7 +113,7 @@ def _run_file(args: list[str], what: str) -> tuple[Path, Path | None]:
 
 
 def _cmd_plot(args: list[str]) -> int:
-    from cable_yaw.analysis.plots import plot_run
+    from cable_yaw.analysis.scene import plot_run
 
     path, out = _run_file(args, "plot")
     for p in plot_run(path, out):

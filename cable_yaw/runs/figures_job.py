@@ -12,11 +12,11 @@ from pathlib import Path
 from cable_yaw.analysis.plots import (
     figure_attitude_errors,
     figure_payload_position_error,
-    figure_snapshots,
     new_figure,
     save_figure,
 )
 from cable_yaw.analysis.report import make_console
+from cable_yaw.analysis.scene import figure_snapshots
 from cable_yaw.io.atomic import write_text_atomic
 from cable_yaw.io.runlog import load_run
 from cable_yaw.runs.campaign import Job, run_campaign
