@@ -13,7 +13,7 @@ import enum
 import functools
 import math
 import typing
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
@@ -383,9 +383,7 @@ def from_dict(cls: type, data: Mapping[str, Any], path: str = "") -> Any:
     nested = _nested_schemas(cls)
     names = [f.name for f in dataclasses.fields(cls)]
     if path:
-        for k in data:
-            if k not in names:
-                raise ParameterError(f"{path}.{k}: not a field of {path} (fields: {', '.join(names)})")
+        refuse_unknown_keys(path, data, names)
     obj = cls(**{
         k: from_dict(nested[k], v, f"{path}.{k}" if path else k) if k in nested else v
         for k, v in data.items() if k in names
@@ -394,6 +392,31 @@ def from_dict(cls: type, data: Mapping[str, Any], path: str = "") -> Any:
         if k not in names:
             setattr(obj, k, v)
     return obj
+
+
+def refuse_unknown_keys(path: str, keys: Iterable[str], names: Sequence[str]) -> None:
+    """Refuse a key the schema at ``path`` ('' for the top level) does not have (``+gains.kbb=10``,
+    ``+foo=1``): the run would ignore it and the log would not show it. Raises
+    :class:`~cable_yaw.validate.ParameterError`, one line naming the key and the schema's fields.
+    The one check of both :func:`from_dict` (nested groups) and :func:`check_known_keys`."""
+    for k in keys:
+        if k not in names:
+            key = str(k) if len(str(k)) <= 60 else f"{str(k)[:40]}... ({len(str(k))} characters, cut)"
+            raise ParameterError(
+                f"{path + '.' if path else ''}{key}: not a field of {path or 'the config'}"
+                f" (fields: {', '.join(names)})"
+            )
+
+
+def check_known_keys(obj: Any, path: str = "") -> None:
+    """:func:`refuse_unknown_keys` over a built config and its nested schemas: the keys a
+    schema does not have are kept as attributes (:func:`from_dict`, ``OmegaConf.to_object``)."""
+    names = [f.name for f in dataclasses.fields(obj)]
+    refuse_unknown_keys(path, vars(obj), names)
+    for name in names:
+        value = getattr(obj, name)
+        if dataclasses.is_dataclass(value):
+            check_known_keys(value, f"{path}.{name}" if path else name)
 
 
 def plain(value: Any) -> Any:

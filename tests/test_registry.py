@@ -173,6 +173,7 @@ def test_enum_members_are_their_names():
         ("+gains.kbb=10", "gains.kbb: not a field of gains"),
         ("+plant.cable_len=1", "plant.cable_len: not a field of plant"),
         ("+sim.integrator.order=4", "sim.integrator.order: not a field of sim.integrator"),
+        ("+foo=1", "foo: not a field of the config"),  # the top level: the same check (config.py)
         ("controller.allocation=clpi", "controller.allocation = 'clpi': must be one of clip, yaw_last"),
         ("controller=tilt_prioritized", None),
     ],

@@ -136,13 +136,14 @@ def test_derived_job_configs_equal_their_composition(tmp_path, monkeypatch, swee
     """The sweeper derives the configs of a value sweep from one composed job per family; each
     derived config must equal what Hydra composes for that job (every job checked here)."""
     from cable_yaw import cli as cli_module
+    from cable_yaw.cli import app
     from hydra_plugins.cable_yaw_sweeper.sweeper import JobComposer
 
     monkeypatch.setattr(JobComposer, "check_every_job", True)
     monkeypatch.setattr(JobComposer, "mismatches", [])
     # `+extra=...` adds a key the schema lacks, which the CLI refuses (tests/test_hardening.py); the
     # sweeper's derivation of such adds is what is tested here
-    monkeypatch.setattr(cli_module, "check_known_keys", lambda cfg: None)
+    monkeypatch.setattr(app, "check_known_keys", lambda cfg: None)
     derived = []
     real = JobComposer._derive
     monkeypatch.setattr(JobComposer, "_derive", lambda self, *a: derived.append(1) or real(self, *a))

@@ -28,7 +28,7 @@ from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException, ValidationError
 
-from cable_yaw.config import TRAJECTORY_SCHEMAS, RunConfig, TrajectoryBaseConfig, from_dict
+from cable_yaw.config import TRAJECTORY_SCHEMAS, RunConfig, TrajectoryBaseConfig, check_known_keys, from_dict
 from cable_yaw.params import ParameterError
 
 CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
@@ -116,22 +116,6 @@ def check_labels(cfg: RunConfig) -> None:
                 )
 
     walk(cfg, "")
-
-
-def check_known_keys(obj: object, prefix: str = "") -> None:
-    """Refuse a key the schema does not have (``+foo=1``, ``+gains.foo=1``): the run would ignore
-    it. (The config keeps such keys as attributes, as ``OmegaConf.to_object`` does.)"""
-    import dataclasses
-
-    names = [f.name for f in dataclasses.fields(obj)]
-    for key in vars(obj):
-        if key not in names:
-            where = prefix.rstrip(".") or "the config"
-            raise ParameterError(f"{prefix}{_cut(key, 60)}: no such setting; {where} has {', '.join(names)}")
-    for name in names:
-        value = getattr(obj, name)
-        if dataclasses.is_dataclass(value):
-            check_known_keys(value, f"{prefix}{name}.")
 
 
 def duplicate_overrides(overrides: list[str]) -> list[str]:
