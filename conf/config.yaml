@@ -23,3 +23,4 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+    name: cli  # the job's name (its log file cli.log): the task lives in cable_yaw/cli/app.py since the split
