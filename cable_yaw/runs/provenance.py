@@ -42,6 +42,9 @@ def config_yaml(cfg: RunConfig) -> str:
 
 
 def root_attributes(result: RunResult, overrides: list[str], cfg_yaml: str) -> dict[str, Any]:
+    """The log's root attributes (docs/RUNLOG.md) of a simulated result: code version and commit,
+    the resolved config (YAML text) and the overrides, the status, the plant's layout, masses
+    (n + 1,) kg and inertias (n + 1, 3, 3) kg m^2 (payload first), the log form and rate."""
     P = result.prepared.P
     inertias = np.concatenate([np.asarray(P.J0).reshape(1, 3, 3), P.J])
     import cable_yaw
