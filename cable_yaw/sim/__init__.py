@@ -1,1 +1,2 @@
-"""Simulation: the compiled integrator and loops, and the runners around them."""
+"""Simulation, pure compute: the compiled integrator and loops, and prepare/simulate around them
+(no files, no metrics: those are in :mod:`cable_yaw.runs`)."""
