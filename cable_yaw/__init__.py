@@ -25,7 +25,7 @@ except PackageNotFoundError:  # running from a source tree that was not installe
 
 def compose(overrides: list[str] | None = None) -> RunConfig:
     """The typed run config that ``cable-yaw run OVERRIDES`` would use."""
-    from cable_yaw.cli import compose as _compose
+    from cable_yaw.cli.app import compose as _compose
 
     return _compose(overrides)
 
@@ -33,7 +33,8 @@ def compose(overrides: list[str] | None = None) -> RunConfig:
 def simulate(cfg: RunConfig):
     """Validate and run one closed-loop simulation in memory; returns a RunResult with the
     log's datasets, attributes and metrics (nothing is written)."""
-    from cable_yaw.sim.runner import finish, prepare
+    from cable_yaw.runs.run import finish
+    from cable_yaw.sim.runner import prepare
     from cable_yaw.sim.runner import simulate as _simulate
 
     return finish(_simulate(prepare(cfg)))

@@ -14,7 +14,8 @@ import pytest
 from cable_yaw import config as cf
 from cable_yaw import registry as R
 from cable_yaw import validate
-from cable_yaw.cli import compose, main
+from cable_yaw.cli import main
+from cable_yaw.cli.app import compose
 from cable_yaw.config import RunConfig
 from cable_yaw.control.attitude import DISPATCHED_CONTROLLERS, attitude_update
 from cable_yaw.control.params import make_control_params
@@ -22,7 +23,8 @@ from cable_yaw.control.state import make_ctrl_state
 from cable_yaw.io.runlog import yaml_load
 from cable_yaw.params import ParameterError, _choice, _fail, _positive, make_plant_params
 from cable_yaw.plant.state import hover_state
-from cable_yaw.sim.runner import config_yaml, prepare, simulate
+from cable_yaw.runs.provenance import config_yaml
+from cable_yaw.sim.runner import prepare, simulate
 
 # where each choice lands in the prepared parameters (None: folded into other values)
 KERNEL_VALUE = {
@@ -171,6 +173,7 @@ def test_enum_members_are_their_names():
         ("+gains.kbb=10", "gains.kbb: not a field of gains"),
         ("+plant.cable_len=1", "plant.cable_len: not a field of plant"),
         ("+sim.integrator.order=4", "sim.integrator.order: not a field of sim.integrator"),
+        ("+foo=1", "foo: not a field of the config"),  # the top level: the same check (config.py)
         ("controller.allocation=clpi", "controller.allocation = 'clpi': must be one of clip, yaw_last"),
         ("controller=tilt_prioritized", None),
     ],

@@ -45,9 +45,9 @@ def test_rerun_skips_finished_jobs_and_named_experiment(tmp_path, monkeypatch, c
     """In-process, the code version pinned: reuse needs a clean tree, which a test run of edited
     code is not (tests/test_hardening.py holds the version rule itself)."""
     from cable_yaw import cli as cli_module
-    from cable_yaw.sim import campaign, runner
+    from cable_yaw.runs import campaign, provenance
 
-    monkeypatch.setattr(runner, "git_commit", lambda: "feedc0de")
+    monkeypatch.setattr(provenance, "git_commit", lambda: "feedc0de")
     monkeypatch.setattr(campaign, "git_commit", lambda: "feedc0de")
     sweep = tmp_path / "s"
     args = ["run", "-m", "+experiment=gain_robustness_small", "gains.kb=2.5", "gains.ky=0.1,0.3", *SHORT]
@@ -73,7 +73,7 @@ def test_rerun_skips_finished_jobs_and_named_experiment(tmp_path, monkeypatch, c
 def test_a_failing_job_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
     """Inject a failure into one job (a plant that raises) through the task function itself."""
     from cable_yaw import cli as cli_module
-    from cable_yaw.sim import runner
+    from cable_yaw.runs import run as runner
 
     real_run = runner.run
 
@@ -136,13 +136,14 @@ def test_derived_job_configs_equal_their_composition(tmp_path, monkeypatch, swee
     """The sweeper derives the configs of a value sweep from one composed job per family; each
     derived config must equal what Hydra composes for that job (every job checked here)."""
     from cable_yaw import cli as cli_module
+    from cable_yaw.cli import app
     from hydra_plugins.cable_yaw_sweeper.sweeper import JobComposer
 
     monkeypatch.setattr(JobComposer, "check_every_job", True)
     monkeypatch.setattr(JobComposer, "mismatches", [])
     # `+extra=...` adds a key the schema lacks, which the CLI refuses (tests/test_hardening.py); the
     # sweeper's derivation of such adds is what is tested here
-    monkeypatch.setattr(cli_module, "check_known_keys", lambda cfg: None)
+    monkeypatch.setattr(app, "check_known_keys", lambda cfg: None)
     derived = []
     real = JobComposer._derive
     monkeypatch.setattr(JobComposer, "_derive", lambda self, *a: derived.append(1) or real(self, *a))
@@ -169,7 +170,7 @@ def test_parallel_launchers_get_the_kept_configs_not_a_copy_per_job():
 
     from hydra import compose, initialize_config_dir
 
-    from cable_yaw.cli import CONF_DIR
+    from cable_yaw.cli.app import CONF_DIR
     from hydra_plugins.cable_yaw_sweeper.sweeper import PrecomposedConfigLoader
 
     jobs = [[f"gains.ky={k}"] for k in ("0.1", "0.2", "0.3")]

@@ -1,7 +1,7 @@
 """An animation of one logged run, drawn from its HDF5 run log only.
 
 :func:`animate_run` shows a top view (seen from above) and a 3D view of the transport, the same
-drawing as :func:`~cable_yaw.analysis.plots.figure_snapshots`, one frame per subsampled log
+drawing as :func:`~cable_yaw.analysis.scene.figure_snapshots`, one frame per subsampled log
 instant. GIF is written with Pillow (frames quantised to a palette as they are drawn, so memory
 stays small); MP4 with matplotlib's ``FFMpegWriter`` when ``ffmpeg`` is on the PATH.
 """
@@ -19,15 +19,14 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from cable_yaw.analysis.plots import (
-    HEADING_ARROW_LENGTH,
-    Scene3D,
-    SceneGeometry,
     new_figure,
     quad_colour,
     run_title,
     status_text,
     status_time,
 )
+from cable_yaw.analysis.scene import HEADING_ARROW_LENGTH, Scene3D, SceneGeometry
+from cable_yaw.io.atomic import atomic_write
 from cable_yaw.io.runlog import RunLog, load_run
 
 __all__ = ["DEFAULT_T_RANGE", "MAX_FRAMES", "TopView", "animate_run", "frame_indices"]
@@ -250,14 +249,11 @@ def animate_run(
     idx = frame_indices(log, fps, speed, t_range, max_frames)
     fig, update = _build(log, idx, invert_y, dpi)
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_path.with_name(f".{out_path.stem}.tmp-{os.getpid()}{suffix}")
-    try:
+
+    def write(tmp: Path) -> None:
         if suffix == ".gif":
             _write_gif(fig, update, idx, tmp, fps)
         else:
             _write_mp4(fig, update, idx, tmp, fps, dpi)
-        os.replace(tmp, out_path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return out_path
+
+    return atomic_write(out_path, write, tmp_suffix=suffix)  # ffmpeg picks the format by the extension
