@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -114,10 +115,23 @@ def test_unknown_command():
     assert p.returncode == 2 and "unknown command" in p.stderr
 
 
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU seconds of a running process (Linux /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def test_ctrl_c_writes_what_was_simulated(tmp_path):
     import signal
     import time
 
+    # a short run first, so that the interrupted one finds numba's cache warm and the interrupt
+    # falls in the simulation, not in a compilation
+    warm = subprocess.run(
+        [sys.executable, "-m", "cable_yaw.cli", "run", "sim.t_end=1", f"hydra.run.dir={tmp_path / 'warm'}"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert warm.returncode == 0, warm.stderr
     out = tmp_path / "run"
     proc = subprocess.Popen(
         [sys.executable, "-m", "cable_yaw.cli", "run", "sim.t_end=5000", f"hydra.run.dir={out}"],
@@ -126,7 +140,11 @@ def test_ctrl_c_writes_what_was_simulated(tmp_path):
     deadline = time.time() + 120
     while not (out / ".hydra").exists() and time.time() < deadline:  # the job has started
         time.sleep(0.2)
-    time.sleep(2.0)
+    # interrupt after 2.5 s of the job's own CPU time, not of the wall clock: on a loaded machine
+    # a fixed wall-clock wait can end before the first chunk has been simulated
+    start = _cpu_seconds(proc.pid)
+    while _cpu_seconds(proc.pid) - start < 2.5 and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.1)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
