@@ -417,3 +417,30 @@ def rot_z(psi: float) -> np.ndarray:
     """Rotation by ``psi`` about e3 (e3 down: positive psi turns e1 towards e2), (3, 3)."""
     c, s = math.cos(psi), math.sin(psi)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def log_so3_np(R: np.ndarray) -> np.ndarray:
+    """vee(log R) (3,) of a rotation (3, 3), |angle| < pi (:func:`log_so3`)."""
+    return np.array(log_so3(tuple(float(v) for v in np.asarray(R).ravel())))
+
+
+def tangent_basis_np(q: np.ndarray) -> np.ndarray:
+    """An orthonormal basis (3, 2) [a, q x a] of the tangent plane of S2 at the unit vector q:
+    a = e1 projected normal to q (e2 when q is within 25 deg of e1), so that at q = e3 the basis
+    is (e1, e2). A smooth function of q away from the switch."""
+    q = np.asarray(q, dtype=float)
+    e = np.array([1.0, 0.0, 0.0]) if abs(q[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    a = e - (e @ q) * q
+    a /= np.linalg.norm(a)
+    return np.stack([a, np.cross(q, a)], axis=1)
+
+
+def log_s2_np(q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:
+    """The rotation vector phi (3,), normal to both, of the shortest rotation taking the unit
+    vector ``q_from`` to ``q_to``: exp(hat(phi)) q_from = q_to (angle < pi)."""
+    a, b = (float(v) for v in q_from), (float(v) for v in q_to)
+    (a0, a1, a2), (b0, b1, b2) = a, b
+    c = (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
+    s = math.sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2])
+    k = math.atan2(s, a0 * b0 + a1 * b1 + a2 * b2) / s if s > 0.0 else 0.0
+    return np.array(c) * k
