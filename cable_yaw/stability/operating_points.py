@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from cable_yaw.config import DisturbanceConfig, RunConfig, plain
+from cable_yaw.control.params import ATT_FF_FD, CABLE_FF_FD
 from cable_yaw.control.state import make_ctrl_state
 from cable_yaw.params import ParameterError
 from cable_yaw.plant.state import SLOT_V0, SLOT_X0, hover_state
@@ -42,7 +43,9 @@ from cable_yaw.stability.state_vector import Layout, copy_data, estimator_redund
 
 OPERATING_POINTS = ("hover", "accel", "lap")
 HOVER_POINT = (0.0, 0.0, -1.0)  # m, inertial (e3 down); the error dynamics do not depend on it
-SETTLE_S = {"hover": 5.0, "accel": 8.0}  # s of settling before the map (after the transient)
+SETTLE_S = {"hover": 5.0, "accel": 3.0}  # s of settling before the map; Newton steps finish it
+NEWTON_STEPS = 4  # at most, on the fixed-point residual (see refine)
+NEWTON_TOL = 1e-10  # residual (local coordinates) below which the point counts as settled
 
 
 @dataclass
@@ -177,7 +180,9 @@ def operating_point(pp: Prepared, at: str, periods: int = 1, settle_s: float | N
         extra = ce * int(round(1.0 / (h * ce)))  # room for the drift check 1 s later
         M = _model(pp, traj, s0 + extra + periods * ce + ce)
         base = _fresh(pp, HOVER_POINT)
-        _advance(M, base, 0, s0, at)
+        # settled with the finite-difference feed-forwards on: at a steady point they vanish, so
+        # the equilibrium is the same, and without them the loop may not settle (refine ends it)
+        _advance(M._replace(C=M.C._replace(cable_ff=CABLE_FF_FD, att_ff=ATT_FF_FD)), base, 0, s0, at)
         info = {"tau_s": s0 * h, "acceleration_m_s2": a, "direction": [1.0, 0.0, 0.0], "heading_rad": 0.0}
         info["payload_tilt_deg"] = float(np.degrees(np.arccos(np.clip(base.y[6 + 8], -1.0, 1.0))))
     op = OperatingPoint(at, M, base, s0, periods, info)
@@ -185,8 +190,15 @@ def operating_point(pp: Prepared, at: str, periods: int = 1, settle_s: float | N
     return op
 
 
-def residual(op: OperatingPoint, layout: Layout, image: RunData) -> float:
-    """max |xi(F(x*))| relative to x* (hover, lap) or to x* moved with the reference (accel)."""
+def _complement(N: np.ndarray) -> np.ndarray:
+    """An orthonormal basis (dim, dim - r) of the complement of the orthonormal N (dim, r)."""
+    U, _, _ = np.linalg.svd(N, full_matrices=True)
+    return U[:, N.shape[1] :]
+
+
+def _target(op: OperatingPoint) -> RunData:
+    """Where a fixed point of the error dynamics maps to: x* itself (hover, lap) or x* moved by
+    the reference's displacement and velocity change over the map (accel)."""
     ref = op.base
     if op.name == "accel":
         rows = op.M.ref.rows
@@ -195,7 +207,32 @@ def residual(op: OperatingPoint, layout: Layout, image: RunData) -> float:
         ref.y[SLOT_X0 : SLOT_X0 + 3] += rows[k1, 0:3] - rows[k0, 0:3]
         ref.y[SLOT_V0 : SLOT_V0 + 3] += rows[k1, 3:6] - rows[k0, 3:6]
         ref.CS.accel_fd[0] += rows[k1, 3:6] - rows[k0, 3:6]
-    return float(np.abs(layout.coordinates(image, ref)).max())
+    return ref
+
+
+def residual(op: OperatingPoint, layout: Layout, image: RunData) -> float:
+    """max |xi(F(x*))| relative to :func:`_target` (0 at an exact fixed point)."""
+    return float(np.abs(layout.coordinates(image, _target(op))).max())
+
+
+def refine(op: OperatingPoint, layout: Layout) -> np.ndarray:
+    """Newton's method on the fixed point of the error dynamics, r(x) = xi(F(x)) relative to
+    :func:`_target` (x), r(x + d) ~ r(x) + (J - I) d, solved in the complement Q of the
+    estimators' neutral directions N (J - I is singular on N: d = -Q (Q^T (J - I) Q)^-1 Q^T r).
+    Settling alone cannot reach an unstable equilibrium; this does. Updates ``op.base``;
+    returns the Jacobian at the final point."""
+    F = loop_map(op.M, op.s0, op.periods)
+    for _ in range(NEWTON_STEPS + 1):
+        N = estimator_redundancy(layout, op.base, np.asarray(op.M.P.rho), op.M.C.parallel_projected)
+        J = fd_jacobian(F, op.base, layout, EPS)
+        r = layout.coordinates(F(op.base), _target(op))
+        if np.abs(r).max() < NEWTON_TOL:
+            break
+        Q = _complement(N)
+        d = -Q @ np.linalg.solve(Q.T @ (J - np.eye(layout.dim)) @ Q, Q.T @ r)
+        op.base = layout.perturbed(op.base, d)
+    op.info["newton_residual"] = float(np.abs(r).max())
+    return J
 
 
 def linearise_prepared(pp: Prepared, at: str = "hover", periods: int = 1, settle_s: float | None = None,
@@ -204,7 +241,7 @@ def linearise_prepared(pp: Prepared, at: str = "hover", periods: int = 1, settle
     op = operating_point(pp, at, periods, settle_s, accel)
     layout = loop_layout(pp.P.n, pp.C, pp.HP)
     F = loop_map(op.M, op.s0, op.periods)
-    J = fd_jacobian(F, op.base, layout, EPS)
+    J = refine(op, layout) if at != "lap" else fd_jacobian(F, op.base, layout, EPS)
     check = at != "lap" if check is None else check
     agree = fd_agreement(J, fd_jacobian(F, op.base, layout, EPS_CHECK)) if check else None
     op.info["residual"] = residual(op, layout, F(op.base))
