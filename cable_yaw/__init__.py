@@ -39,6 +39,14 @@ def simulate(cfg: RunConfig):
     return finish(_simulate(prepare(cfg)))
 
 
+def linearise(cfg: RunConfig, at: str = "hover", **kwargs):
+    """The closed loop of ``cfg`` linearised at ``at`` = "hover" | "accel" | "lap"
+    (:func:`cable_yaw.stability.operating_points.linearise`)."""
+    from cable_yaw.stability.operating_points import linearise as _linearise
+
+    return _linearise(cfg, at=at, **kwargs)
+
+
 def load_run(path):
     """Open a finished ``run.h5`` (read-only); see :mod:`cable_yaw.io.runlog`."""
     from cable_yaw.io.runlog import load_run as _load_run
@@ -49,6 +57,7 @@ def load_run(path):
 __all__ = [
     "RunConfig",
     "compose",
+    "linearise",
     "load_run",
     "simulate",
     "IntegratorConfig",

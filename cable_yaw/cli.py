@@ -44,6 +44,8 @@ commands:
   plot RUN.h5 [--out DIR]        overview and snapshot figures of any run
   animate RUN.h5 [--out FILE]    a GIF (or .mp4 with ffmpeg) of a run
   sweep-report MULTIRUN_DIR      one row per job (CSV, Markdown) and plots over the swept parameters
+  stability [--at hover|accel|lap] [OVERRIDES] | stability sweep KEY=a:b:n [--at ...] [OVERRIDES]
+                         the closed loop linearised: least stable modes, stability.json, eigenvalues.png
   run [-m] [OVERRIDES]   simulate one run (or, with -m, a Hydra multirun sweep); writes run.h5 and
                          metrics.json in the run's output directory. Examples:
                            cable-yaw run controller=dygc traj=fast
@@ -639,6 +641,12 @@ def tables_jobs(extra: list[str]):
     return jobs
 
 
+def _cmd_stability(args: list[str]) -> int:
+    from cable_yaw.stability.cli import main as stability_main
+
+    return stability_main(args)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help", "help"):
@@ -656,7 +664,7 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_INTERRUPTED
     commands = {
         "tables": _cmd_tables, "figures": _cmd_figures, "plot": _cmd_plot, "animate": _cmd_animate,
-        "sweep-report": _cmd_sweep_report,
+        "sweep-report": _cmd_sweep_report, "stability": _cmd_stability,
     }  # fmt: skip
     if cmd in commands:
         try:

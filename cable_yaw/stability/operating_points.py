@@ -151,7 +151,7 @@ def default_acceleration(pp: Prepared) -> float:
 
 
 def operating_point(pp: Prepared, at: str, periods: int = 1, settle_s: float | None = None,
-                    accel: float | None = None) -> OperatingPoint:  # fmt: skip
+                    accel: float | None = None, direction=(1.0, 0.0, 0.0)) -> OperatingPoint:  # fmt: skip
     """Settle the loop at the operating point ``at`` (module docstring)."""
     if at not in OPERATING_POINTS:
         raise ParameterError(f"stability: --at = {at!r}: must be one of {', '.join(OPERATING_POINTS)}")
@@ -175,7 +175,10 @@ def operating_point(pp: Prepared, at: str, periods: int = 1, settle_s: float | N
         settle = SETTLE_S[at] if settle_s is None else float(settle_s)
         if not (math.isfinite(settle) and settle >= 0.0):
             raise ParameterError(f"stability: --settle = {settle_s!r}: must be a finite time >= 0 (s)")
-        traj = SteadyMotion(HOVER_POINT, acceleration=a)
+        e = np.asarray(direction, dtype=float)
+        if e.shape != (3,) or not np.all(np.isfinite(e)) or np.linalg.norm(e) < 1e-9:
+            raise ParameterError(f"stability: --direction = {direction!r}: must be a finite nonzero vector x,y,z")
+        traj = SteadyMotion(HOVER_POINT, acceleration=a, direction=e)
         s0 = ce * max(1, int(round(settle / (h * ce))))
         extra = ce * int(round(1.0 / (h * ce)))  # room for the drift check 1 s later
         M = _model(pp, traj, s0 + extra + periods * ce + ce)
@@ -183,7 +186,7 @@ def operating_point(pp: Prepared, at: str, periods: int = 1, settle_s: float | N
         # settled with the finite-difference feed-forwards on: at a steady point they vanish, so
         # the equilibrium is the same, and without them the loop may not settle (refine ends it)
         _advance(M._replace(C=M.C._replace(cable_ff=CABLE_FF_FD, att_ff=ATT_FF_FD)), base, 0, s0, at)
-        info = {"tau_s": s0 * h, "acceleration_m_s2": a, "direction": [1.0, 0.0, 0.0], "heading_rad": 0.0}
+        info = {"tau_s": s0 * h, "acceleration_m_s2": a, "direction": [float(v) for v in traj.direction], "heading_rad": 0.0}
         info["payload_tilt_deg"] = float(np.degrees(np.arccos(np.clip(base.y[6 + 8], -1.0, 1.0))))
     op = OperatingPoint(at, M, base, s0, periods, info)
     op.info["saturated_fraction"] = saturated_fraction(M, base, s0, periods * ce)
@@ -236,9 +239,10 @@ def refine(op: OperatingPoint, layout: Layout) -> np.ndarray:
 
 
 def linearise_prepared(pp: Prepared, at: str = "hover", periods: int = 1, settle_s: float | None = None,
-                       accel: float | None = None, check: bool | None = None) -> Linearisation:  # fmt: skip
+                       accel: float | None = None, direction=(1.0, 0.0, 0.0),
+                       check: bool | None = None) -> Linearisation:  # fmt: skip
     """:func:`linearise` of a prepared run."""
-    op = operating_point(pp, at, periods, settle_s, accel)
+    op = operating_point(pp, at, periods, settle_s, accel, direction)
     layout = loop_layout(pp.P.n, pp.C, pp.HP)
     F = loop_map(op.M, op.s0, op.periods)
     J = refine(op, layout) if at != "lap" else fd_jacobian(F, op.base, layout, EPS)
@@ -261,5 +265,5 @@ def linearise_prepared(pp: Prepared, at: str = "hover", periods: int = 1, settle
 def linearise(cfg: RunConfig, at: str = "hover", **kwargs: Any) -> Linearisation:
     """Linearise the closed loop of ``cfg`` at ``at`` = "hover" | "accel" | "lap" (module
     docstring); keywords: ``periods`` (the map's length in cooperative periods, hover/accel),
-    ``settle_s``, ``accel`` (m/s^2), ``check`` (the second FD step size). Raises ParameterError."""
+    ``settle_s``, ``accel`` (m/s^2), ``direction`` (of the acceleration, inertial), ``check`` (the second FD step size). Raises ParameterError."""
     return linearise_prepared(prepare(cfg), at, **kwargs)
