@@ -35,7 +35,12 @@ class SteadyMotion(Trajectory):
     def reference(self, tau: np.ndarray) -> Arrays:
         tau = np.asarray(tau, dtype=float)[:, None]
         a = self.acceleration * self.direction
-        return self.position + 0.5 * tau**2 * a, tau * a, np.broadcast_to(a, tau.shape[:1] + (3,)).copy(), np.zeros((len(tau), 3))
+        return (
+            self.position + 0.5 * tau**2 * a,
+            tau * a,
+            np.broadcast_to(a, tau.shape[:1] + (3,)).copy(),
+            np.zeros((len(tau), 3)),
+        )
 
     def heading(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         K = len(tau)

@@ -30,7 +30,9 @@ def _options(args: list[str]) -> tuple[dict, list[str]]:
             try:
                 opts[name[2:]] = OPTIONS[name](val)
             except ValueError:
-                raise ParameterError(f"stability: {name} = {val!r}: must be a {OPTIONS[name].__name__}") from None
+                raise ParameterError(
+                    f"stability: {name} = {val!r}: must be a {OPTIONS[name].__name__}"
+                ) from None
         elif a.startswith("--"):
             raise ParameterError(f"stability: unknown option {a!r}; allowed: {', '.join(OPTIONS)}")
         else:
@@ -72,7 +74,8 @@ def main(args: list[str]) -> int:
             result = sweep(key, values, at, at_value)
             for p in result["points"]:
                 r = p["spectral_radius"]
-                print(f"{key} = {p['value']:.6g}: rho = {'-' if r is None else f'{r:.8f}'} {p.get('least_stable_mode', p.get('reason', ''))}")
+                what = p.get("least_stable_mode", p.get("reason", ""))
+                print(f"{key} = {p['value']:.6g}: rho = {'-' if r is None else f'{r:.8f}'} {what}")
             for c in result["crossings"]:
                 print(f"crossing at {key} = {c['value']:.6g} (stable {c['stable_side']})")
             paths = write_sweep(result, out)

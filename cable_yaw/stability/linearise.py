@@ -121,7 +121,11 @@ def _single_threaded_blas() -> None:
     for path in libs:
         with contextlib.suppress(OSError):
             lib = ctypes.CDLL(path)
-            for name in ("scipy_openblas_set_num_threads64_", "openblas_set_num_threads64_", "openblas_set_num_threads"):
+            for name in (
+                "scipy_openblas_set_num_threads64_",
+                "openblas_set_num_threads64_",
+                "openblas_set_num_threads",
+            ):
                 fn = getattr(lib, name, None)
                 if fn is not None:
                     fn(1)

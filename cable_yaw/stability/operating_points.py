@@ -37,7 +37,15 @@ from cable_yaw.scenario.steady import SteadyMotion
 from cable_yaw.sim.closed_loop import DIVERGED, RunData, RunModel, make_log_buffers, run_chunk
 from cable_yaw.sim.integrator import make_workspace
 from cable_yaw.sim.runner import Prepared, prepare
-from cable_yaw.stability.linearise import EPS, EPS_CHECK, Spectrum, fd_agreement, fd_jacobian, loop_map, spectrum
+from cable_yaw.stability.linearise import (
+    EPS,
+    EPS_CHECK,
+    Spectrum,
+    fd_agreement,
+    fd_jacobian,
+    loop_map,
+    spectrum,
+)
 from cable_yaw.stability.modes import describe_modes
 from cable_yaw.stability.state_vector import Layout, copy_data, estimator_redundancy, loop_layout
 
@@ -145,7 +153,7 @@ def default_acceleration(pp: Prepared) -> float:
     """v_e / T_a (m/s^2): the figure-eight's straight-line acceleration (§11.3)."""
     if not isinstance(pp.TP, FigureEight):
         raise ParameterError(
-            f"stability: --accel is needed: traj = {pp.cfg.traj.name!r} has no straight-line acceleration phase"
+            f"stability: --accel is needed: traj = {pp.cfg.traj.name!r} has no straight-line phase"
         )
     return pp.TP.TP.v_e / pp.TP.TP.T_a
 
@@ -160,7 +168,9 @@ def operating_point(pp: Prepared, at: str, periods: int = 1, settle_s: float | N
     h, ce = pp.S.h, pp.C.coop_every
     if at == "lap":
         if not isinstance(pp.TP, FigureEight):
-            raise ParameterError(f"stability: --at lap needs a figure-eight trajectory (traj = {pp.cfg.traj.name!r})")
+            raise ParameterError(
+                f"stability: --at lap needs a figure-eight trajectory (traj = {pp.cfg.traj.name!r})"
+            )
         T = pp.TP.TP.T
         s0 = ce * int(round((pp.TP.tau0 + T) / (h * ce)))
         periods = int(round(T / pp.C.dt_coop))
@@ -171,13 +181,17 @@ def operating_point(pp: Prepared, at: str, periods: int = 1, settle_s: float | N
     else:
         a = 0.0 if at == "hover" else (default_acceleration(pp) if accel is None else float(accel))
         if not (math.isfinite(a) and a >= 0.0):
-            raise ParameterError(f"stability: --accel = {accel!r}: must be a finite acceleration >= 0 (m/s^2)")
+            raise ParameterError(
+                f"stability: --accel = {accel!r}: must be a finite acceleration >= 0 (m/s^2)"
+            )
         settle = SETTLE_S[at] if settle_s is None else float(settle_s)
         if not (math.isfinite(settle) and settle >= 0.0):
             raise ParameterError(f"stability: --settle = {settle_s!r}: must be a finite time >= 0 (s)")
         e = np.asarray(direction, dtype=float)
         if e.shape != (3,) or not np.all(np.isfinite(e)) or np.linalg.norm(e) < 1e-9:
-            raise ParameterError(f"stability: --direction = {direction!r}: must be a finite nonzero vector x,y,z")
+            raise ParameterError(
+                f"stability: --direction = {direction!r}: must be a finite nonzero vector x,y,z"
+            )
         traj = SteadyMotion(HOVER_POINT, acceleration=a, direction=e)
         s0 = ce * max(1, int(round(settle / (h * ce))))
         extra = ce * int(round(1.0 / (h * ce)))  # room for the drift check 1 s later
@@ -186,7 +200,12 @@ def operating_point(pp: Prepared, at: str, periods: int = 1, settle_s: float | N
         # settled with the finite-difference feed-forwards on: at a steady point they vanish, so
         # the equilibrium is the same, and without them the loop may not settle (refine ends it)
         _advance(M._replace(C=M.C._replace(cable_ff=CABLE_FF_FD, att_ff=ATT_FF_FD)), base, 0, s0, at)
-        info = {"tau_s": s0 * h, "acceleration_m_s2": a, "direction": [float(v) for v in traj.direction], "heading_rad": 0.0}
+        info = {
+            "tau_s": s0 * h,
+            "acceleration_m_s2": a,
+            "direction": [float(v) for v in traj.direction],
+            "heading_rad": 0.0,
+        }
         info["payload_tilt_deg"] = float(np.degrees(np.arccos(np.clip(base.y[6 + 8], -1.0, 1.0))))
     op = OperatingPoint(at, M, base, s0, periods, info)
     op.info["saturated_fraction"] = saturated_fraction(M, base, s0, periods * ce)
@@ -253,7 +272,9 @@ def linearise_prepared(pp: Prepared, at: str = "hover", periods: int = 1, settle
         later = copy_data(op.base)
         s1 = op.s0 + op.M.C.coop_every * int(round(1.0 / op.M.C.dt_coop))
         _advance(op.M, later, op.s0, s1, at)
-        op.info["jacobian_drift_1s"] = fd_agreement(J, fd_jacobian(loop_map(op.M, s1, op.periods), later, layout))
+        op.info["jacobian_drift_1s"] = fd_agreement(
+            J, fd_jacobian(loop_map(op.M, s1, op.periods), later, layout)
+        )
     N = estimator_redundancy(layout, op.base, np.asarray(pp.P.rho), pp.C.parallel_projected)
     op.info["neutral_directions"] = N.shape[1]
     op.info["neutral_check"] = float(np.abs(J @ N - N).max()) if N.shape[1] else 0.0
@@ -265,5 +286,6 @@ def linearise_prepared(pp: Prepared, at: str = "hover", periods: int = 1, settle
 def linearise(cfg: RunConfig, at: str = "hover", **kwargs: Any) -> Linearisation:
     """Linearise the closed loop of ``cfg`` at ``at`` = "hover" | "accel" | "lap" (module
     docstring); keywords: ``periods`` (the map's length in cooperative periods, hover/accel),
-    ``settle_s``, ``accel`` (m/s^2), ``direction`` (of the acceleration, inertial), ``check`` (the second FD step size). Raises ParameterError."""
+    ``settle_s``, ``accel`` (m/s^2), ``direction`` (of the acceleration, inertial), ``check``
+    (the second FD step size). Raises ParameterError."""
     return linearise_prepared(prepare(cfg), at, **kwargs)

@@ -64,7 +64,9 @@ def write_outputs(lin: Linearisation, out: Path) -> tuple[Path, Path]:
     """``stability.json`` and ``eigenvalues.png`` in ``out`` (created)."""
     out.mkdir(parents=True, exist_ok=True)
     js = write_json_atomic(out / "stability.json", lin.to_dict())
-    fig = eigenvalue_figure([(lin.spectrum.eigenvalues, lin.at)], title=f"{lin.at}: rho = {lin.spectral_radius:.6f}")
+    fig = eigenvalue_figure(
+        [(lin.spectrum.eigenvalues, lin.at)], title=f"{lin.at}: rho = {lin.spectral_radius:.6f}"
+    )
     png = out / "eigenvalues.png"
     fig.savefig(png, dpi=120)
     return js, png

@@ -42,7 +42,6 @@ from cable_yaw.control.state import CtrlState
 from cable_yaw.geometry import exp_so3_np, hat_np, log_s2_np, log_so3_np, tangent_basis_np
 from cable_yaw.plant.state import (
     CABLE_L,
-    CABLE_LDOT,
     CABLE_Q,
     CABLE_W,
     QUAD_R,
@@ -87,7 +86,11 @@ class Block:
 def copy_data(D: RunData) -> RunData:
     """A deep copy of the loop state (the log buffers are shared: the maps log nothing)."""
     return RunData(
-        D.y.copy(), CtrlState(*(a.copy() for a in D.CS)), Workspace(*(a.copy() for a in D.ws)), D.dist.copy(), D.LB
+        D.y.copy(),
+        CtrlState(*(a.copy() for a in D.CS)),
+        Workspace(*(a.copy() for a in D.ws)),
+        D.dist.copy(),
+        D.LB,
     )
 
 
@@ -185,25 +188,53 @@ def plant_blocks(n: int) -> list[Block]:
     (S2), omega_i (TAN), l_i, ldot_i; per quadrotor R_i, Omega_i; the 4n rotor thrusts."""
     rot = tuple(f"payload rotation about body {c}" for c in _XYZ)
     blocks = [
-        _vec("y", SLOT_X0, (f"payload position {c}" for c in _XYZ), tuple(f"payload translation {c}" for c in _XYZ)),
-        _vec("y", SLOT_V0, (f"payload velocity {c}" for c in _XYZ), tuple(f"payload translation {c}" for c in _XYZ)),
+        _vec(
+            "y",
+            SLOT_X0,
+            (f"payload position {c}" for c in _XYZ),
+            tuple(f"payload translation {c}" for c in _XYZ),
+        ),
+        _vec(
+            "y",
+            SLOT_V0,
+            (f"payload velocity {c}" for c in _XYZ),
+            tuple(f"payload translation {c}" for c in _XYZ),
+        ),
         Block(SO3, "y", SLOT_R0, tuple(f"payload angle about body {c}" for c in _XYZ), rot),
         _vec("y", SLOT_W0, (f"payload rate about body {c}" for c in _XYZ), rot),
     ]
     for i in range(n):
         c, g = cable_base(i), f"cable {i + 1} swing"
-        blocks.append(Block(S2, "y", c + CABLE_Q, (f"cable {i + 1} swing a", f"cable {i + 1} swing b"), (g, g)))
         blocks.append(
-            Block(TAN, "y", c + CABLE_W, (f"cable {i + 1} rate a", f"cable {i + 1} rate b"), (g, g), q_offset=c + CABLE_Q)
+            Block(S2, "y", c + CABLE_Q, (f"cable {i + 1} swing a", f"cable {i + 1} swing b"), (g, g))
         )
-        blocks.append(_vec("y", c + CABLE_L, (f"cable {i + 1} length", f"cable {i + 1} length rate"), f"cable {i + 1} stretch"))
+        blocks.append(
+            Block(
+                TAN,
+                "y",
+                c + CABLE_W,
+                (f"cable {i + 1} rate a", f"cable {i + 1} rate b"),
+                (g, g),
+                q_offset=c + CABLE_Q,
+            )
+        )
+        blocks.append(
+            _vec(
+                "y",
+                c + CABLE_L,
+                (f"cable {i + 1} length", f"cable {i + 1} length rate"),
+                f"cable {i + 1} stretch",
+            )
+        )
     for i in range(n):
         b, Q = quad_base(n, i), f"Q{i + 1}"
         groups = (f"{Q} tilt", f"{Q} tilt", f"{Q} yaw")
         blocks.append(Block(SO3, "y", b + QUAD_R, tuple(f"{Q} angle about body {c}" for c in _XYZ), groups))
         blocks.append(_vec("y", b + QUAD_W, (f"{Q} rate about body {c}" for c in _XYZ), groups))
     for i in range(n):
-        blocks.append(_vec("y", rotor_base(n, i), (f"Q{i + 1} rotor {j + 1}" for j in range(4)), f"Q{i + 1} rotors"))
+        blocks.append(
+            _vec("y", rotor_base(n, i), (f"Q{i + 1} rotor {j + 1}" for j in range(4)), f"Q{i + 1} rotors")
+        )
     return blocks
 
 
@@ -220,7 +251,9 @@ def controller_blocks(n: int, C, HP) -> list[Block]:
         if C.controller in (CONTROLLER_DYGC, CONTROLLER_GC):
             blocks.append(_vec("integ", 3 * i, (f"integral {Q} {k}" for k in range(3)), f"integrator {Q}"))
             if C.attitude_integral == ATT_INTEGRAL_TRAPEZOID:
-                blocks.append(_vec("integ_rate", 4 * i, (f"integrand {Q} {k}" for k in range(3)), f"integrator {Q}"))
+                blocks.append(
+                    _vec("integ_rate", 4 * i, (f"integrand {Q} {k}" for k in range(3)), f"integrator {Q}")
+                )
         if C.cable_ff == CABLE_FF_FD:
             g = f"cable filter {Q}"
             blocks.append(Block(S2, "qd", 3 * i, (f"held qd {Q} a", f"held qd {Q} b"), (g, g)))
@@ -235,7 +268,9 @@ def controller_blocks(n: int, C, HP) -> list[Block]:
             for f in ("Wd", "Wd_dot"):
                 blocks.append(_vec(f, 3 * i, (f"{f} {Q} {c}" for c in _XYZ), g))
         if HP.mode == HEADING_FIXED and np.isnan(HP.fixed_yaw):
-            blocks.append(Block(S2, "b1d", 3 * i, (f"held b1d {Q} a", f"held b1d {Q} b"), (f"heading {Q}",) * 2))
+            blocks.append(
+                Block(S2, "b1d", 3 * i, (f"held b1d {Q} a", f"held b1d {Q} b"), (f"heading {Q}",) * 2)
+            )
     if C.accel_source == ACCEL_MEASURED_FD:
         names = [f"{w} {c}" for w in ("last v0", "last W0", "xdd0 filter", "W0dot filter") for c in _XYZ]
         blocks.append(_vec("accel_fd", 0, names, "acceleration differentiator"))
@@ -258,7 +293,6 @@ def plant_layout(n: int) -> Layout:
 def memory_fields(layout: Layout) -> set[str]:
     """The CtrlState fields (and "ws.k0") the layout carries."""
     return {b.where for b in layout.blocks if b.where != "y"}
-
 
 
 def estimator_redundancy(layout: Layout, base: RunData, rho: np.ndarray, projected: bool) -> np.ndarray:

@@ -54,7 +54,9 @@ def _point(value: float, lin: Linearisation | None, why: str = "") -> dict[str, 
             "eigenvalues": [[float(v.real), float(v.imag)] for v in lin.spectrum.eigenvalues]}  # fmt: skip
 
 
-def sweep(key: str, values: np.ndarray, at: str, linearise_at: Callable[[float], Linearisation]) -> dict[str, Any]:
+def sweep(
+    key: str, values: np.ndarray, at: str, linearise_at: Callable[[float], Linearisation]
+) -> dict[str, Any]:
     """Linearise at every value (``linearise_at(value)``), locate the crossings of rho = 1."""
     points = []
     for v in values:
@@ -98,7 +100,9 @@ def write_sweep(result: dict[str, Any], out: Path) -> list[Path]:
         ax.axvline(c["value"], color="r", ls="--", lw=0.8)
     ax.set_xlabel(result["key"])
     ax.set_ylabel("spectral radius")
-    ax.set_title(f"{result['operating_point']}: crossings {[round(c['value'], 6) for c in result['crossings']]}")
+    ax.set_title(
+        f"{result['operating_point']}: crossings {[round(c['value'], 6) for c in result['crossings']]}"
+    )
     fig.tight_layout()
     fig.savefig(out / "spectral_radius.png", dpi=120)
     paths.append(out / "spectral_radius.png")
