@@ -36,7 +36,9 @@ def main() -> None:
     for c in ("what", "wall (s)", "CPU (s)", "limit (s)", "ok"):
         t.add_column(c)
     for name, (wall, cpu) in rows:
-        t.add_row(name, f"{wall:.2f}", f"{cpu:.2f}", f"{LIMITS[name]:g}", "yes" if wall <= LIMITS[name] else "NO")
+        t.add_row(
+            name, f"{wall:.2f}", f"{cpu:.2f}", f"{LIMITS[name]:g}", "yes" if wall <= LIMITS[name] else "NO"
+        )
     Console().print(t)
 
 

@@ -15,13 +15,11 @@ from cable_yaw.config import PlantConfig
 from cable_yaw.control.state import CtrlState
 from cable_yaw.params import make_plant_params, make_step_params
 from cable_yaw.plant.state import hover_rotor_thrusts, hover_state, hover_tensions
-from cable_yaw.scenario.reference import build_reference_table
 from cable_yaw.scenario.steady import SteadyMotion
 from cable_yaw.sim.closed_loop import RunData, make_log_buffers, run_chunk
 from cable_yaw.sim.integrator import make_workspace
 from cable_yaw.stability.cli import main as stability_main
 from cable_yaw.stability.linearise import fd_jacobian, loop_map, plant_map, spectrum
-from cable_yaw.stability.operating_points import HOVER_POINT
 from cable_yaw.stability.state_vector import copy_data, memory_fields, plant_layout
 
 FF_OFF = ["controller.cable_ff=zero", "controller.att_ff=zero"]
@@ -96,7 +94,10 @@ def test_default_loop_is_stable_at_hover_and_at_the_steady_acceleration(hover, a
         assert lin.point.info["neutral_directions"] == 4  # the estimators' redundancy (n = 4)
         assert lin.point.info["neutral_check"] < 1e-6  # J N = N to the FD accuracy
         assert lin.point.info["saturated_fraction"] == 0.0
-    assert accel.point.info["payload_tilt_deg"] > 0.5  # tilted cables: not the hover point
+    # tilted cables, atan(a / g) = 0.92 deg at a = v_e / T_a: not the hover point
+    assert accel.point.info["cable_tilt_deg"] == pytest.approx(
+        math.degrees(math.atan(math.pi / 20 / 9.81)), rel=0.05
+    )
     # translation and Galilean invariance: the Jacobian 1 s later is the same
     assert accel.point.info["jacobian_drift_1s"] < 1e-7
 
@@ -170,8 +171,7 @@ def test_feedforward_off_growth_rate_matches_the_simulation(accel_ff_off):
     op = lin.point
     D = lin.layout.perturbed(op.base, 1e-6 * (np.array(lin.layout.names) == "payload angle about body y"))
     steps = int(round(8.0 / op.M.S.h))
-    traj = SteadyMotion(HOVER_POINT, acceleration=op.info["acceleration_m_s2"])
-    M = op.M._replace(ref=build_reference_table(traj, op.M.S.h, op.M.C.coop_every, op.s0 + steps + 10))
+    M = op.model_for(steps)
     D = D._replace(LB=make_log_buffers(steps // op.M.log_every + 1, op.M.P.n))
     _, n_log, status, _ = run_chunk(op.s0, op.s0 + steps, 0, M, D)
     assert status == 0
@@ -180,6 +180,18 @@ def test_feedforward_off_growth_rate_matches_the_simulation(accel_ff_off):
     peaks = [k for k in range(1, n_log - 1) if a[k] >= a[k - 1] and a[k] > a[k + 1] and t[k] > t[0] + 1.0]
     slope = np.polyfit(t[peaks], np.log(a[peaks]), 1)[0]
     assert abs(slope - mode["growth_rate_per_s"]) < 0.25 * mode["growth_rate_per_s"], (slope, mode)
+
+
+def test_steady_motion_reference_is_consistent():
+    """SteadyMotion's x0d, v0d, a0d, jerk are each other's derivatives (central differences,
+    error ~ dt^2 x the next derivative: 1e-6 at dt = 1e-4 s), the ramp ends at a, from rest."""
+    m = SteadyMotion((0.0, 0.0, -1.0), 2.0, (1.0, 1.0, 0.0), ramp_time=2.0)
+    t = np.linspace(0.0, 5.0, 50001)
+    x, v, a, j = m.reference(t)
+    dt = t[1] - t[0]
+    for f, df in ((x, v), (v, a), (a, j)):
+        assert np.abs(np.gradient(f, dt, axis=0)[1:-1] - df[1:-1]).max() < 1e-6
+    assert np.allclose(a[-1], 2.0 * np.array([1.0, 1.0, 0.0]) / math.sqrt(2.0)) and not v[0].any()
 
 
 # ------------------------------------------------------------------------------------------------

@@ -66,7 +66,7 @@ def main(args: list[str]) -> int:
                 raise ParameterError("stability sweep: needs KEY=a:b:n")
             key, values = parse_range(rest[0])
             base = rest[1:]
-            _prepared(base + [f"{key}={values[0]!r}"])  # bad overrides fail here, before any work
+            _prepared(base + [f"{key}={float(values[0])!r}"])  # bad overrides fail here, before any work
 
             def at_value(v: float):
                 return linearise_prepared(_prepared(base + [f"{key}={v!r}"]), at, check=False, **kw)

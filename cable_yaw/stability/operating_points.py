@@ -29,7 +29,7 @@ from cable_yaw.config import DisturbanceConfig, RunConfig, plain
 from cable_yaw.control.params import ATT_FF_FD, CABLE_FF_FD
 from cable_yaw.control.state import make_ctrl_state
 from cable_yaw.params import ParameterError
-from cable_yaw.plant.state import SLOT_V0, SLOT_X0, hover_state
+from cable_yaw.plant.state import SLOT_R0, SLOT_V0, SLOT_X0, StateView, hover_state
 from cable_yaw.scenario.disturbance import make_disturbance_params
 from cable_yaw.scenario.figure_eight import FigureEight
 from cable_yaw.scenario.reference import build_reference_table
@@ -40,6 +40,7 @@ from cable_yaw.sim.runner import Prepared, prepare
 from cable_yaw.stability.linearise import (
     EPS,
     EPS_CHECK,
+    MapDiverged,
     Spectrum,
     fd_agreement,
     fd_jacobian,
@@ -51,9 +52,11 @@ from cable_yaw.stability.state_vector import Layout, copy_data, estimator_redund
 
 OPERATING_POINTS = ("hover", "accel", "lap")
 HOVER_POINT = (0.0, 0.0, -1.0)  # m, inertial (e3 down); the error dynamics do not depend on it
-SETTLE_S = {"hover": 5.0, "accel": 3.0}  # s of settling before the map; Newton steps finish it
-NEWTON_STEPS = 4  # at most, on the fixed-point residual (see refine)
+SETTLE_S = {"hover": 5.0, "accel": 6.0}  # s of settling before the map; Newton steps finish it
+RAMP_S = 2.0  # s: the acceleration rises over this (S7) while settling; a step would shake the loop
+NEWTON_STEPS = 6  # at most, on the fixed-point residual (see refine)
 NEWTON_TOL = 1e-10  # residual (local coordinates) below which the point counts as settled
+NEWTON_HALVINGS = 8
 
 
 @dataclass
@@ -68,10 +71,19 @@ class OperatingPoint:
     s0: int
     periods: int
     info: dict[str, Any] = field(default_factory=dict)
+    traj: Any = None  # the reference (a scenario Trajectory) the table was built from
 
     @property
     def dt(self) -> float:
         return self.periods * self.M.C.dt_coop
+
+    def model_for(self, steps: int) -> RunModel:
+        """The model with a reference table that lasts ``steps`` plant steps beyond s0 (for a
+        nonlinear run from the operating point)."""
+        C = self.M.C
+        return self.M._replace(
+            ref=build_reference_table(self.traj, self.M.S.h, C.coop_every, self.s0 + steps + C.coop_every)
+        )
 
 
 @dataclass
@@ -192,7 +204,7 @@ def operating_point(pp: Prepared, at: str, periods: int = 1, settle_s: float | N
             raise ParameterError(
                 f"stability: --direction = {direction!r}: must be a finite nonzero vector x,y,z"
             )
-        traj = SteadyMotion(HOVER_POINT, acceleration=a, direction=e)
+        traj = SteadyMotion(HOVER_POINT, acceleration=a, direction=e, ramp_time=min(RAMP_S, settle))
         s0 = ce * max(1, int(round(settle / (h * ce))))
         extra = ce * int(round(1.0 / (h * ce)))  # room for the drift check 1 s later
         M = _model(pp, traj, s0 + extra + periods * ce + ce)
@@ -206,8 +218,10 @@ def operating_point(pp: Prepared, at: str, periods: int = 1, settle_s: float | N
             "direction": [float(v) for v in traj.direction],
             "heading_rad": 0.0,
         }
-        info["payload_tilt_deg"] = float(np.degrees(np.arccos(np.clip(base.y[6 + 8], -1.0, 1.0))))
-    op = OperatingPoint(at, M, base, s0, periods, info)
+    info["payload_tilt_deg"] = float(np.degrees(np.arccos(np.clip(base.y[SLOT_R0 + 8], -1.0, 1.0))))
+    q = StateView(base.y, pp.P.n).q
+    info["cable_tilt_deg"] = float(np.degrees(np.arccos(np.clip(q[:, 2], -1.0, 1.0))).max())
+    op = OperatingPoint(at, M, base, s0, periods, info, pp.TP if at == "lap" else traj)
     op.info["saturated_fraction"] = saturated_fraction(M, base, s0, periods * ce)
     return op
 
@@ -244,16 +258,28 @@ def refine(op: OperatingPoint, layout: Layout) -> np.ndarray:
     Settling alone cannot reach an unstable equilibrium; this does. Updates ``op.base``;
     returns the Jacobian at the final point."""
     F = loop_map(op.M, op.s0, op.periods)
+    res = float(np.abs(layout.coordinates(F(op.base), _target(op))).max())
     for _ in range(NEWTON_STEPS + 1):
-        N = estimator_redundancy(layout, op.base, np.asarray(op.M.P.rho), op.M.C.parallel_projected)
         J = fd_jacobian(F, op.base, layout, EPS)
-        r = layout.coordinates(F(op.base), _target(op))
-        if np.abs(r).max() < NEWTON_TOL:
+        if res < NEWTON_TOL:
             break
+        N = estimator_redundancy(layout, op.base, np.asarray(op.M.P.rho), op.M.C.parallel_projected)
         Q = _complement(N)
-        d = -Q @ np.linalg.solve(Q.T @ (J - np.eye(layout.dim)) @ Q, Q.T @ r)
-        op.base = layout.perturbed(op.base, d)
-    op.info["newton_residual"] = float(np.abs(r).max())
+        r = layout.coordinates(F(op.base), _target(op))
+        d = -Q @ np.linalg.lstsq(Q.T @ (J - np.eye(layout.dim)) @ Q, Q.T @ r, rcond=1e-12)[0]
+        for _ in range(NEWTON_HALVINGS):  # backtracking: a full step may leave the smooth region
+            trial = dataclasses.replace(op, base=layout.perturbed(op.base, d))
+            try:
+                new = float(np.abs(layout.coordinates(F(trial.base), _target(trial))).max())
+            except MapDiverged:
+                new = math.inf
+            if new < res:
+                op.base, res = trial.base, new
+                break
+            d = 0.5 * d
+        else:
+            break  # no decrease: the residual is reported as it is
+    op.info["newton_residual"] = res
     return J
 
 
