@@ -5,7 +5,8 @@ The acceleration rises from 0 to a (m/s^2, >= 0) along the unit direction e over
 t_r as the septic smoothstep S7 of §11.3 (C^3, as the figure-eight's preparation), then stays:
 a0d = a S7(tau / t_r) e, v0d and x0d its integrals from rest at p (closed form), jerk
 a S7'(tau / t_r) / t_r e (inertial, e3 down, SI); t_r = 0 is a step; a = 0 is hover at p.
-The heading psi0d is constant (rad) and the yaw switch never comes (tau0 = +inf), so every quadrotor heads along psi0d throughout (§11.4).
+The heading psi0d is constant (rad) and the yaw switch never comes (tau0 = +inf), so every
+quadrotor heads along psi0d throughout (§11.4).
 Not a config trajectory (no conf/traj entry): the stability package builds it.
 """
 
