@@ -160,26 +160,39 @@ def _rod_angle(LB, n_log):
     return 0.5 * (E[:, 0, 2] - E[:, 2, 0])
 
 
-def test_feedforward_off_growth_rate_matches_the_simulation(accel_ff_off):
-    """rho > 1 at the steady acceleration, the least stable mode the payload's rotation about
-    its rod axis (body y); the nonlinear loop, started at the equilibrium plus 1e-6 rad about
-    body y, grows at the predicted rate: a fit of log |angle| peaks over 8 s, within 25 %."""
-    lin = accel_ff_off
-    assert lin.spectral_radius > 1.0
-    mode = lin.modes[0]
-    assert next(iter(mode["participation"])) == "payload rotation about body y"
+def _growth_from_log(lin, kick: np.ndarray, seconds: float = 8.0) -> float:
+    """Run the nonlinear loop from the operating point moved by ``kick`` (local coordinates),
+    and fit the log of the peaks of |rod-axis angle| after the first second (1/s)."""
     op = lin.point
-    D = lin.layout.perturbed(op.base, 1e-6 * (np.array(lin.layout.names) == "payload angle about body y"))
-    steps = int(round(8.0 / op.M.S.h))
-    M = op.model_for(steps)
-    D = D._replace(LB=make_log_buffers(steps // op.M.log_every + 1, op.M.P.n))
-    _, n_log, status, _ = run_chunk(op.s0, op.s0 + steps, 0, M, D)
+    steps = int(round(seconds / op.M.S.h))
+    D = lin.layout.perturbed(op.base, kick)._replace(
+        LB=make_log_buffers(steps // op.M.log_every + 1, op.M.P.n)
+    )
+    _, n_log, status, _ = run_chunk(op.s0, op.s0 + steps, 0, op.model_for(steps), D)
     assert status == 0
     t = D.LB.tau[:n_log]
     a = np.abs(_rod_angle(D.LB, n_log))
     peaks = [k for k in range(1, n_log - 1) if a[k] >= a[k - 1] and a[k] > a[k + 1] and t[k] > t[0] + 1.0]
-    slope = np.polyfit(t[peaks], np.log(a[peaks]), 1)[0]
-    assert abs(slope - mode["growth_rate_per_s"]) < 0.25 * mode["growth_rate_per_s"], (slope, mode)
+    assert len(peaks) >= 4
+    return float(np.polyfit(t[peaks], np.log(a[peaks]), 1)[0])
+
+
+def test_feedforward_off_growth_rate_matches_the_simulation(accel_ff_off):
+    """rho > 1 at the steady acceleration, the least stable mode the payload's rotation about
+    its rod axis (body y). The nonlinear loop grows at the predicted rate: started 1e-6 rad off
+    about body y (a mix of the three unstable modes near 0.45 Hz), within 25 %; started along
+    the mode's eigenvector (a pure mode, amplitude 1e-6: nonlinear terms ~1e-6 relative; the
+    fit's error from sampling the peaks at 100 Hz ~ 1 %), within 2 %."""
+    lin = accel_ff_off
+    assert lin.spectral_radius > 1.0
+    mode = lin.modes[0]
+    g = mode["growth_rate_per_s"]
+    assert next(iter(mode["participation"])) == "payload rotation about body y"
+    assert 0.3 < mode["frequency_hz"] < 0.6
+    about_y = 1e-6 * (np.array(lin.layout.names) == "payload angle about body y")
+    assert abs(_growth_from_log(lin, about_y) - g) < 0.25 * g
+    v = lin.spectrum.vectors[:, 0].real
+    assert abs(_growth_from_log(lin, 1e-6 * v / np.abs(v).max()) - g) < 0.02 * g
 
 
 def test_steady_motion_reference_is_consistent():
