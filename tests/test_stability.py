@@ -180,7 +180,7 @@ def _growth_from_log(lin, kick: np.ndarray, seconds: float = 8.0) -> float:
 def test_feedforward_off_growth_rate_matches_the_simulation(accel_ff_off):
     """rho > 1 at the steady acceleration, the least stable mode the payload's rotation about
     its rod axis (body y). The nonlinear loop grows at the predicted rate: started 1e-6 rad off
-    about body y (a mix of the three unstable modes near 0.45 Hz), within 25 %; started along
+    about body y (which excites the other two unstable modes too), within 25 %; started along
     the mode's eigenvector (a pure mode, amplitude 1e-6: nonlinear terms ~1e-6 relative; the
     fit's error from sampling the peaks at 100 Hz ~ 1 %), within 2 %."""
     lin = accel_ff_off
