@@ -160,9 +160,15 @@ def _rod_angle(LB, n_log):
     return 0.5 * (E[:, 0, 2] - E[:, 2, 0])
 
 
-def _growth_from_log(lin, kick: np.ndarray, seconds: float = 8.0) -> float:
+def _quad_tilt(LB, n_log):
+    """|horizontal part of b3| of all quadrotors together (~ their tilt, rad), per log sample."""
+    Rq = LB.Rq[:n_log]
+    return np.sqrt((Rq[:, :, 0, 2] ** 2 + Rq[:, :, 1, 2] ** 2).sum(axis=1))
+
+
+def _growth_from_log(lin, kick: np.ndarray, seconds: float = 8.0, signal=None, skip: float = 1.0) -> float:
     """Run the nonlinear loop from the operating point moved by ``kick`` (local coordinates),
-    and fit the log of the peaks of |rod-axis angle| after the first second (1/s)."""
+    and fit the log of the peaks of |signal| (default: the rod-axis angle) after ``skip`` s (1/s)."""
     op = lin.point
     steps = int(round(seconds / op.M.S.h))
     D = lin.layout.perturbed(op.base, kick)._replace(
@@ -171,8 +177,8 @@ def _growth_from_log(lin, kick: np.ndarray, seconds: float = 8.0) -> float:
     _, n_log, status, _ = run_chunk(op.s0, op.s0 + steps, 0, op.model_for(steps), D)
     assert status == 0
     t = D.LB.tau[:n_log]
-    a = np.abs(_rod_angle(D.LB, n_log))
-    peaks = [k for k in range(1, n_log - 1) if a[k] >= a[k - 1] and a[k] > a[k + 1] and t[k] > t[0] + 1.0]
+    a = np.abs((signal or _rod_angle)(D.LB, n_log))
+    peaks = [k for k in range(1, n_log - 1) if a[k] >= a[k - 1] and a[k] > a[k + 1] and t[k] > t[0] + skip]
     assert len(peaks) >= 4
     return float(np.polyfit(t[peaks], np.log(a[peaks]), 1)[0])
 
@@ -193,6 +199,25 @@ def test_feedforward_off_growth_rate_matches_the_simulation(accel_ff_off):
     assert abs(_growth_from_log(lin, about_y) - g) < 0.25 * g
     v = lin.spectrum.vectors[:, 0].real
     assert abs(_growth_from_log(lin, 1e-6 * v / np.abs(v).max()) - g) < 0.02 * g
+
+
+def test_short_filter_time_constant_growth_rate_matches_the_simulation():
+    """tau_f = 0.01 s: the hover loop is linearly unstable (the attitude differentiator of the
+    quadrotors, ~10 Hz); the nonlinear loop kicked by 1e-6 rad of Q2 tilt grows at the predicted
+    rate (fit of the peaks of the quadrotors' tilt over 3 s, within 25 %; along the eigenvector
+    within 2 %). tau_f = 0.05 s, which diverges in every simulation, is linearly stable at hover and
+    at the steady acceleration: its losses come with rotor saturation (docs/REPRODUCTION.md §7)."""
+    lin = cy.linearise(cy.compose(["controller.tau_f=0.01"]), at="hover", check=False)
+    assert lin.spectral_radius > 1.0
+    mode = lin.modes[0]
+    g = mode["growth_rate_per_s"]
+    assert next(iter(mode["participation"])).startswith("attitude filter")
+    kick = 1e-6 * (np.array(lin.layout.names) == "Q2 angle about body x")
+    assert abs(_growth_from_log(lin, kick, 3.0, _quad_tilt, 0.5) - g) < 0.25 * g
+    v = lin.spectrum.vectors[:, 0].real
+    assert abs(_growth_from_log(lin, 1e-6 * v / np.abs(v).max(), 3.0, _quad_tilt, 0.5) - g) < 0.02 * g
+    for at in ("hover", "accel"):
+        assert cy.linearise(cy.compose(["controller.tau_f=0.05"]), at=at, check=False).spectral_radius < 1.0
 
 
 def test_steady_motion_reference_is_consistent():
