@@ -53,7 +53,7 @@ from cable_yaw.stability.state_vector import Layout, copy_data, estimator_redund
 OPERATING_POINTS = ("hover", "accel", "lap")
 HOVER_POINT = (0.0, 0.0, -1.0)  # m, inertial (e3 down); the error dynamics do not depend on it
 SETTLE_S = {"hover": 5.0, "accel": 6.0}  # s of settling before the map; Newton steps finish it
-RAMP_S = 2.0  # s: the acceleration rises over this (S7) while settling; a step would shake the loop
+RAMP_S = 2.0  # s: the acceleration rises over this as S7 while settling; a step would shake the loop
 NEWTON_STEPS = 6  # at most, on the fixed-point residual (see refine)
 NEWTON_TOL = 1e-10  # residual (local coordinates) below which the point counts as settled
 NEWTON_HALVINGS = 8

@@ -185,7 +185,7 @@ def _vec(where: str, offset: int, names, group) -> Block:
 
 def plant_blocks(n: int) -> list[Block]:
     """The plant state (12 + 16 n local coordinates): payload x0, v0, R0, Omega0; per cable q_i
-    (S2), omega_i (TAN), l_i, ldot_i; per quadrotor R_i, Omega_i; the 4n rotor thrusts."""
+    on S2, omega_i (TAN), l_i, ldot_i; per quadrotor R_i, Omega_i; the 4n rotor thrusts."""
     rot = tuple(f"payload rotation about body {c}" for c in _XYZ)
     blocks = [
         _vec(
