@@ -287,6 +287,13 @@ def linearise_prepared(pp: Prepared, at: str = "hover", periods: int = 1, settle
                        accel: float | None = None, direction=(1.0, 0.0, 0.0),
                        check: bool | None = None) -> Linearisation:  # fmt: skip
     """:func:`linearise` of a prepared run."""
+    try:
+        return _linearise(pp, at, periods, settle_s, accel, direction, check)
+    except MapDiverged as exc:  # a perturbed run left the divergence limits: no linearisation
+        raise ParameterError(f"stability: {exc}; the operating point is too close to a limit") from None
+
+
+def _linearise(pp, at, periods, settle_s, accel, direction, check) -> Linearisation:
     op = operating_point(pp, at, periods, settle_s, accel, direction)
     layout = loop_layout(pp.P.n, pp.C, pp.HP)
     F = loop_map(op.M, op.s0, op.periods)
