@@ -15,7 +15,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "cable_yaw"
 BASE = {"_jit", "config", "geometry", "io", "params", "reference", "registry", "validate"}
 # unit (a subpackage or a top-level module of cable_yaw) -> the units it may import
 ALLOWED: dict[str, set[str]] = {
-    "cli": {"runs", "sim", "analysis", "control", "plant", "scenario", *BASE},
+    "cli": {"runs", "stability", "sim", "analysis", "control", "plant", "scenario", *BASE},
+    "stability": {"sim", "analysis", "control", "plant", "scenario", *BASE},
     "runs": {"sim", "analysis", "control", "plant", "scenario", *BASE},
     "sim": {"control", "plant", "scenario", *BASE},
     "analysis": {"control", "plant", "scenario", *BASE},

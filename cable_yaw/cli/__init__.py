@@ -8,7 +8,9 @@ else.
 
 from __future__ import annotations
 
+import importlib
 import sys
+from collections.abc import Callable
 
 from cable_yaw.cli.app import EXIT_INTERRUPTED, EXIT_OS_ERROR, UsageError, _cmd_run, _cut, _error, _os_error
 from cable_yaw.cli.commands import _cmd_animate, _cmd_figures, _cmd_plot, _cmd_sweep_report, _cmd_tables
@@ -26,12 +28,24 @@ commands:
   plot RUN.h5 [--out DIR]        overview and snapshot figures of any run
   animate RUN.h5 [--out FILE]    a GIF (or .mp4 with ffmpeg) of a run
   sweep-report MULTIRUN_DIR      one row per job (CSV, Markdown) and plots over the swept parameters
+  stability [--at hover|accel|lap] [OVERRIDES] | stability sweep KEY=a:b:n [--at ...] [OVERRIDES]
+                         the closed loop linearised: least stable modes, stability.json, eigenvalues.png
   run [-m] [OVERRIDES]   simulate one run (or, with -m, a Hydra multirun sweep); writes run.h5 and
                          metrics.json in the run's output directory. Examples:
                            cable-yaw run controller=dygc traj=fast
                            cable-yaw run -m controller=gc,dygc gains.ky=0.1,0.3,1
                          Hydra's own flags work too: --cfg job, --help, hydra.run.dir=DIR.
 """
+
+# front ends that live with their feature (each module's ``main(args) -> int``), imported on use
+FEATURE_COMMANDS = {"stability": "cable_yaw.cli.stability"}
+
+
+def _feature_command(module: str) -> Callable[[list[str]], int]:
+    def command(args: list[str]) -> int:
+        return importlib.import_module(module).main(args)
+
+    return command
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -52,6 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     commands = {
         "tables": _cmd_tables, "figures": _cmd_figures, "plot": _cmd_plot, "animate": _cmd_animate,
         "sweep-report": _cmd_sweep_report,
+        **{name: _feature_command(module) for name, module in FEATURE_COMMANDS.items()},
     }  # fmt: skip
     if cmd in commands:
         try:
