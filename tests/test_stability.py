@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import cable_yaw as cy
+from cable_yaw.cli.stability import main as stability_main
 from cable_yaw.config import PlantConfig
 from cable_yaw.control.state import CtrlState
 from cable_yaw.params import make_plant_params, make_step_params
@@ -18,7 +19,6 @@ from cable_yaw.plant.state import hover_rotor_thrusts, hover_state, hover_tensio
 from cable_yaw.scenario.steady import SteadyMotion
 from cable_yaw.sim.closed_loop import RunData, make_log_buffers, run_chunk
 from cable_yaw.sim.integrator import make_workspace
-from cable_yaw.cli.stability import main as stability_main
 from cable_yaw.stability.linearise import fd_jacobian, loop_map, plant_map, spectrum
 from cable_yaw.stability.state_vector import copy_data, memory_fields, plant_layout
 
