@@ -39,6 +39,7 @@ PrepMode = R.PREP_MODES.enum
 HeadingMode = R.HEADING_MODES.enum
 ViewpointFrom = R.VIEWPOINT_FROM.enum
 LogForm = R.LOG_FORMS.enum
+Turbulence = R.TURBULENCE.enum
 LogDtype = R.LOG_DTYPES.enum
 
 PLANT_MODELS = R.PLANT_MODELS.names
@@ -312,6 +313,43 @@ class DisturbanceConfig:
 
 
 @dataclass
+class WindConfig:
+    """Mean wind + Dryden turbulence acting through quadratic drag (docs/MODEL.md §17; issue 12,
+    effect 4). Off by default (``wind=none``); the air and drag constants are shared with
+    ``downwash``. Frames: inertial, e3 down."""
+
+    enabled: bool = False
+    mean: Any = field(default_factory=lambda: [0.0, 0.0, 0.0])  # mean wind velocity, inertial m/s
+    turbulence: Turbulence = Turbulence.none  # MIL-F-8785C class: none | light | moderate | severe
+    w20: Any = None  # m/s >= 0, wind speed at 6.096 m (20 ft); None: the turbulence class's
+    altitude: float = 1.0  # h, m above ground for the scale lengths (the figure-eight's h0)
+    min_altitude: float = 3.048  # m: h is floored here (10 ft; L_w = h -> 0 at the ground, assumption)
+    # airspeed V of the frozen-field forms: max(|mean| + vehicle_speed, min_airspeed) (assumption)
+    vehicle_speed: float = 0.0  # m/s, a typical speed of the vehicle over the ground
+    min_airspeed: float = 1.0  # m/s
+    sigma: Any = None  # [sigma_u, sigma_v, sigma_w] m/s >= 0 overriding the MIL values; None: MIL
+    scale_lengths: Any = None  # [L_u, L_v, L_w] m > 0 overriding the MIL values; None: MIL
+    seed: int = 0  # of the white noise driving the forming filters (numpy PCG64)
+    rho_air: float = 1.225  # kg/m^3, ISA sea level (ICAO Doc 7488)
+    payload_cd: float = 2.05  # square-section bar, broadside (Hoerner 1965, Fluid-Dynamic Drag, 3-12)
+    payload_length: float = 1.8  # m, the rod (2 x the outer attachment points' |y|; J0 of Table 3)
+    payload_width: float = 0.2  # m, its square section (J0 of Table 3, top face at z = -0.1)
+    quad_cd: float = 1.17  # flat plate normal to the flow (Hoerner 1965, 3-16)
+    quad_area: float = 0.03  # m^2, equivalent flat-plate area of a 0.6 kg quadrotor (assumption)
+
+
+@dataclass
+class DownwashConfig:
+    """Rotor downwash on the payload: a momentum-theory jet below each quadrotor (docs/MODEL.md
+    §17.4; issue 12, effect 5). Off by default; uses wind.rho_air, wind.payload_cd, the rod's
+    length and width from ``wind``."""
+
+    enabled: bool = False
+    rotor_radius: float = 0.0635  # m, 5-inch propellers (assumption; d = 0.15 m leaves room for 0.106)
+    spread: float = 0.16  # d r / d z of the top-hat jet radius (Pope 2000: S = 0.094, x 1.70)
+
+
+@dataclass
 class DivergenceConfig:
     """A run stops as diverged when any of these is exceeded (§4.3 guard and issue 3)."""
 
@@ -351,6 +389,8 @@ class RunConfig:
     traj: TrajectoryBaseConfig = field(default_factory=TrajectoryConfig)  # a TRAJECTORY_SCHEMAS class
     heading: HeadingConfig = field(default_factory=HeadingConfig)
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
+    wind: WindConfig = field(default_factory=WindConfig)
+    downwash: DownwashConfig = field(default_factory=DownwashConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
 

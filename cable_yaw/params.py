@@ -14,6 +14,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from cable_yaw.airflow import AERO_OFF, AeroParams
 from cable_yaw.config import IntegratorConfig, PlantConfig
 from cable_yaw.geometry import hat_np
 from cable_yaw.registry import INTEGRATORS, PLANT_MODELS
@@ -54,6 +55,7 @@ class PlantParams(NamedTuple):
     c_tau: float
     tau_m: float
     f_max: float
+    aero: AeroParams = AERO_OFF  # wind drag and downwash (cable_yaw.airflow; off: the plant as before)
 
 
 class StepParams(NamedTuple):

@@ -231,6 +231,15 @@ VIEWPOINT_FROM = registry(
     ("desired", 1, "the desired quadrotor position"),
 )  # fmt: skip
 
+# ---- robustness effects (issue 12): wind and turbulence ----------------------------------------
+TURBULENCE = registry(
+    "wind.turbulence", "Turbulence",
+    ("none", 0, "no turbulence: the mean wind only"),
+    ("light", 1, "MIL-F-8785C low altitude, W20 = 15 kt (7.72 m/s)"),
+    ("moderate", 2, "MIL-F-8785C low altitude, W20 = 30 kt (15.43 m/s)"),
+    ("severe", 3, "MIL-F-8785C low altitude, W20 = 45 kt (23.15 m/s)"),
+)  # fmt: skip
+
 # ---- run log (sim.log, sim.log_dtype): what run.h5 holds; no kernel sees these ----------------
 LOG_FORMS = registry(
     "sim.log", "LogForm",

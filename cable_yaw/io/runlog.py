@@ -144,7 +144,25 @@ SCHEMA: tuple[DatasetSpec, ...] = (
     _d("errors/quadrotor_heading", Nn, "rad", "none", "arccos(clip(b1c . b1)), b1c = R_d,i e1 (64)"),
     _d("errors/cable_swing", Nn, "rad", "none", "alpha_i = arccos(clip(q_i . e3)) (65)"),
 )
-SCHEMA_BY_PATH: dict[str, DatasetSpec] = {s.path: s for s in SCHEMA}
+#: Datasets present only when the effect that writes them is on (issue 12; absent from default
+#: logs and from every summary log); validated like the others when present.
+OPTIONAL_SCHEMA: tuple[DatasetSpec, ...] = (
+    # wind (docs/MODEL.md §17): the held wind and the quadratic drag at the sample's state
+    _d("wind/velocity", N3, "m/s", "inertial", "wind velocity at the payload (held over the plant step)"),
+    _d("wind/payload_drag", N3, "N", "inertial", "crossflow drag of the wind on the payload (W2)"),
+    _d("wind/quadrotor_drag", Nn3, "N", "inertial", "drag of the wind on quadrotor i (W3)"),
+    # rotor downwash on the rod (docs/MODEL.md §17.4)
+    _d("downwash/payload_force", N3, "N", "inertial", "force of the rotor jets on the payload (D6)"),
+    _d(
+        "downwash/payload_moment",
+        N3,
+        "N m",
+        "body",
+        "moment of the rotor jets about the payload's centre (D6)",
+    ),
+)
+ALL_SCHEMA: tuple[DatasetSpec, ...] = (*SCHEMA, *OPTIONAL_SCHEMA)
+SCHEMA_BY_PATH: dict[str, DatasetSpec] = {s.path: s for s in ALL_SCHEMA}
 ERROR_PATHS: tuple[str, ...] = tuple(s.path for s in SCHEMA if s.path.startswith("errors/"))
 
 #: The log forms (``sim.log``): ``full`` holds every dataset of :data:`SCHEMA`; ``summary`` only
@@ -158,6 +176,11 @@ SUMMARY_PATHS: tuple[str, ...] = (
     "time", "tau", "cables/tension", "quadrotors/rotor_thrust_command", *ERROR_PATHS,
 )  # fmt: skip
 FORM_PATHS: dict[str, tuple[str, ...]] = {"full": tuple(s.path for s in SCHEMA), "summary": SUMMARY_PATHS}
+#: the optional datasets each form may hold
+FORM_OPTIONAL_PATHS: dict[str, tuple[str, ...]] = {
+    "full": tuple(s.path for s in OPTIONAL_SCHEMA),
+    "summary": (),
+}
 
 
 def stores_metrics(log_form: str, log_dtype: str) -> bool:
@@ -209,10 +232,11 @@ ALL_ROOT_ATTRIBUTES = (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES)
 ROOT_ATTRIBUTES_BY_NAME: dict[str, AttrSpec] = {a.name: a for a in ALL_ROOT_ATTRIBUTES}
 
 
-def schema_markdown() -> str:
-    """The datasets of :data:`SCHEMA` as a Markdown table (path, shape, units, frame, meaning)."""
+def schema_markdown(specs: Sequence[DatasetSpec] = SCHEMA) -> str:
+    """The datasets of :data:`SCHEMA` (or ``specs``, e.g. :data:`OPTIONAL_SCHEMA`) as a Markdown
+    table (path, shape, units, frame, meaning)."""
     rows = ["| dataset | shape | units | frame | meaning |", "|---|---|---|---|---|"]
-    rows += [f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in SCHEMA]
+    rows += [f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in specs]
     return "\n".join(rows) + "\n"
 
 
@@ -428,7 +452,7 @@ def _check_datasets(
     unknown = sorted(set(data) - set(SCHEMA_BY_PATH))
     if unknown:
         raise RunLogError(f"unknown dataset(s): {', '.join(unknown)}")
-    foreign = [p for p in data if p not in paths]
+    foreign = [p for p in data if p not in paths and p not in FORM_OPTIONAL_PATHS[form]]
     if foreign:
         raise RunLogError(f"a {form} log holds no dataset(s) {', '.join(foreign[:6])}")
     missing = [p for p in paths if p not in data]
@@ -438,8 +462,8 @@ def _check_datasets(
 
     out: dict[str, np.ndarray] = {}
     N = -1
-    for spec in SCHEMA:
-        if spec.path not in paths:
+    for spec in ALL_SCHEMA:
+        if spec.path not in data:  # not of this form, or an optional dataset not written
             continue
         raw = np.asarray(data[spec.path])
         if raw.dtype.kind not in "biuf":
@@ -628,7 +652,7 @@ def write_run(
                 if a.name in stored:
                     f.attrs[a.name] = stored[a.name]
             groups: dict[str, h5py.Group] = {"": f}
-            for spec in SCHEMA:
+            for spec in ALL_SCHEMA:
                 if spec.path not in data:
                     continue
                 group_name, _, name = spec.path.rpartition("/")
@@ -777,7 +801,7 @@ def _check_declared_sizes(f: h5py.File, n: int) -> None:
         raise RunLogError("dataset 'time' is missing or not (N,)")
     N = int(time_ds.shape[0])
     total = 0
-    for spec in SCHEMA:
+    for spec in ALL_SCHEMA:
         ds = f.get(spec.path)
         if not isinstance(ds, h5py.Dataset):
             continue  # reported as missing (or foreign to the form) by the reader
@@ -814,8 +838,10 @@ def load_run(path: str | os.PathLike[str]) -> RunLog:
             _check_declared_sizes(f, parsed["n_quadrotors"])
             form, stored_dtype = parsed["log_form"], np.dtype(parsed["log_dtype"])
             raw: dict[str, np.ndarray] = {}
-            for spec in SCHEMA:
-                if spec.path not in FORM_PATHS[form]:
+            for spec in ALL_SCHEMA:
+                if spec.path in FORM_OPTIONAL_PATHS[form] and spec.path not in f:
+                    continue  # an optional dataset of an effect that was off
+                if spec.path not in FORM_PATHS[form] and spec.path not in FORM_OPTIONAL_PATHS[form]:
                     if spec.path in f:
                         raise RunLogError(f"a {form} log holds no dataset '{spec.path}'")
                     continue

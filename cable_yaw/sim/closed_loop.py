@@ -26,6 +26,7 @@ from cable_yaw.control.cooperative import cooperative_update
 from cable_yaw.geometry import add, cross, matvec, row3, scale, sub
 from cable_yaw.io.runlog import SCHEMA_BY_PATH
 from cable_yaw.plant.actuators import rotor_wrench
+from cable_yaw.plant.aero import hold_wind
 from cable_yaw.plant.state import (
     QUAD_R,
     QUAD_W,
@@ -228,6 +229,8 @@ def run_chunk(s_begin, s_end, n_log, M, D):
     for s in range(s_begin, s_end):
         tau = s * h
         disturbance(tau, M.DP, P.n, D.dist)
+        if P.aero.wind:
+            hold_wind(P.aero, s, D.ws.wind)  # the wind of step s, held over it (plant/aero.py)
         if s % C.coop_every == 0:
             cooperative_update(tau, y, P, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
         if s % C.att_every == 0:

@@ -36,6 +36,7 @@ from cable_yaw.geometry import (
     store33,
 )
 from cable_yaw.params import METHOD_RK4_PROJECTED
+from cable_yaw.plant.aero import with_aero
 from cable_yaw.plant.dynamics import group_rates, rhs
 from cable_yaw.plant.state import (
     CABLE_Q,
@@ -59,13 +60,17 @@ class Workspace(NamedTuple):
     theta: np.ndarray  # (G, 3) stage increments
     tension: np.ndarray  # (n,) tensions at the start of the last step (the state at t_k)
     scratch: np.ndarray  # (n,) tensions of the later stages (discarded)
+    wind: np.ndarray  # (3,) wind velocity held over the step, inertial m/s (plant/aero.py)
+    aero: np.ndarray  # (n + 3, 3) aerodynamic terms of the stage state (plant/aero.py)
+    dist_aero: np.ndarray  # (n + 1, 6) disturbances plus the aerodynamic wrench (aero on)
 
 
 def make_workspace(n: int) -> Workspace:
     N, G = state_size(n), 2 * n + 1
     return Workspace(
-        np.zeros((4, N)), np.zeros(N), np.zeros((4, G, 3)), np.zeros((G, 3)), np.zeros(n), np.zeros(n)
-    )
+        np.zeros((4, N)), np.zeros(N), np.zeros((4, G, 3)), np.zeros((G, 3)), np.zeros(n), np.zeros(n),
+        np.zeros(3), np.zeros((n + 3, 3)), np.zeros((n + 1, 6)),
+    )  # fmt: skip
 
 
 @jit(inline="always")
@@ -141,7 +146,8 @@ def rkmk4_step(y, h, P, fcmd, dist, ws):
                 for d in range(3):
                     theta[g, d] = a * kap[s - 1, g, d]
             _move_groups(y, ys, theta, n)
-        rhs(ys, P, fcmd, dist, k[s], ws.tension if s == 0 else ws.scratch)
+        d = with_aero(ys, P, dist, ws.wind, ws.aero, ws.dist_aero)  # dist itself when aero is off
+        rhs(ys, P, fcmd, d, k[s], ws.tension if s == 0 else ws.scratch)
         _stage_rates(ys, theta, n, kap[s])
     w = h / 6.0
     for g in range(G):
@@ -167,7 +173,8 @@ def rk4_projected_step(y, h, P, fcmd, dist, ws):
             a = (0.5 if s < 3 else 1.0) * h
             for j in range(N):
                 ys[j] = y[j] + a * k[s - 1, j]
-        rhs(ys, P, fcmd, dist, k[s], ws.tension if s == 0 else ws.scratch)
+        d = with_aero(ys, P, dist, ws.wind, ws.aero, ws.dist_aero)  # dist itself when aero is off
+        rhs(ys, P, fcmd, d, k[s], ws.tension if s == 0 else ws.scratch)
         group_rates(ys, n, k[s])
     w = h / 6.0
     for j in range(N):

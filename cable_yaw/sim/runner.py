@@ -52,6 +52,8 @@ from cable_yaw.scenario.disturbance import make_disturbance_params
 from cable_yaw.scenario.heading import make_heading_params
 from cable_yaw.scenario.reference import build_reference_table, check_table_size
 from cable_yaw.scenario.trajectories import make_trajectory
+from cable_yaw.scenario.wind import with_airflow
+from cable_yaw.sim.aero_log import aero_datasets
 from cable_yaw.sim.closed_loop import (
     DIVERGED,
     LOG_FIELDS,
@@ -144,6 +146,7 @@ def prepare(cfg: RunConfig) -> Prepared:
         )
     n_steps = int(round((TP.tau0 + t_end) / S.h))
     check_table_size(n_steps, C.coop_every, cfg.sim.t_end, cfg.sim.cooperative_hz)
+    P = with_airflow(P, cfg.wind, cfg.downwash, S.h, n_steps)  # wind drag, downwash (off: P as is)
     log_form, log_dtype, summary_every = _log_choices(cfg)
     return Prepared(
         cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window,
@@ -224,6 +227,7 @@ def simulate(
     else:
         st, why = "completed", ""
     datasets = assemble_datasets(LB, n_log, pp)
+    datasets.update(aero_datasets(datasets, P, pp.log_every))  # optional: the effects that are on
     return RunResult(st, why, s * S.h - pp.TP.tau0, datasets, pp, wall)
 
 

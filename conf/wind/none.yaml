@@ -1,0 +1,2 @@
+# No wind, no aerodynamic drag (the default: today's runs).
+enabled: false
