@@ -148,7 +148,9 @@ def _acf(lag, sigma, L, V, first_order):
 
 
 def _turbulence_sample(K=2**20, h=0.01):
-    w = dataclasses.replace(WIND_ON, sigma=[1.5, 1.2, 0.8], scale_lengths=[6.0, 5.0, 3.0], mean=[4.0, 0, 0], seed=3)
+    w = dataclasses.replace(
+        WIND_ON, sigma=[1.5, 1.2, 0.8], scale_lengths=[6.0, 5.0, 3.0], mean=[4.0, 0, 0], seed=3
+    )
     WP = make_wind_params(w)
     return WP, turbulence(WP, h, K), h
 
@@ -215,7 +217,9 @@ def test_constant_wind_gives_the_force_balance_tilt():
     assert tilt == pytest.approx(math.atan2(Fd[0], P.m0 * P.g), abs=2e-3)
     f, b3 = d["quadrotors/thrust"][-1], d["quadrotors/attitude"][-1][:, :, 2]
     u = -f[:, None] * b3
-    u_expect = -(P.m[:, None] * P.g * np.array([0.0, 0.0, 1.0]) + T[:, None] * q + d["wind/quadrotor_drag"][-1])
+    u_expect = -(
+        P.m[:, None] * P.g * np.array([0.0, 0.0, 1.0]) + T[:, None] * q + d["wind/quadrotor_drag"][-1]
+    )
     np.testing.assert_allclose(u, u_expect, atol=5e-3 * P.m[0] * P.g)
 
 
