@@ -22,6 +22,7 @@ from cable_yaw.control.state import make_ctrl_state
 from cable_yaw.io.runlog import yaml_load
 from cable_yaw.params import ParameterError, _choice, _fail, _positive, make_plant_params
 from cable_yaw.plant.state import hover_state
+from cable_yaw.scenario.wind import make_wind_params
 from cable_yaw.sim.runner import config_yaml, prepare, simulate
 
 # where each choice lands in the prepared parameters (None: folded into other values)
@@ -44,6 +45,8 @@ KERNEL_VALUE = {
     "heading.viewpoint_from": lambda pp: pp.HP.viewpoint_from,
     "sim.log": lambda pp: pp.log_form,  # no kernel: what the runner writes
     "sim.log_dtype": lambda pp: pp.log_dtype,
+    # folded into the turbulence intensities (scenario/wind.py); the validated id
+    "wind.turbulence": lambda pp: make_wind_params(pp.cfg.wind).turbulence,
 }
 OPTIONS = [(reg, opt) for reg in R.ALL.values() for opt in reg]
 

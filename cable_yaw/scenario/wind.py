@@ -41,7 +41,7 @@ NOISE_INTENSITY = math.pi  # two-sided white-noise intensity giving unit one-sid
 class WindParams(NamedTuple):
     """``mean`` (3,) inertial m/s; ``sigma`` (3,) m/s and ``L`` (3,) m of the u, v, w components;
     ``V`` m/s the airspeed of the frozen-field forms; ``axes`` (3, 3) columns u, v, w (inertial);
-    ``seed``; ``enabled``."""
+    ``seed``; ``enabled``; ``turbulence`` the class's registry id (``wind.turbulence``)."""
 
     enabled: bool
     mean: np.ndarray
@@ -50,10 +50,11 @@ class WindParams(NamedTuple):
     V: float
     axes: np.ndarray
     seed: int
+    turbulence: int
 
 
 def mil_low_altitude(h: float, w20: float) -> tuple[np.ndarray, np.ndarray]:
-    """(W4), (W5): MIL-F-8785C §3.7.2.3 (MIL-HDBK-1797 §B.3.7.2.3) low altitude, h < 1000 ft,
+    """(W4), (W5): MIL-F-8785C (1980) and MIL-HDBK-1797 continuous turbulence, low altitude, h < 1000 ft,
     in SI with h_ft = h / 0.3048 and a = 0.177 + 0.000823 h_ft:
     L_w = h, L_u = L_v = h / a^1.2 (m); sigma_w = 0.1 W20, sigma_u = sigma_v = sigma_w / a^0.4 (m/s).
     Returns (sigma (3,), L (3,)) for u, v, w."""
@@ -123,7 +124,7 @@ def make_wind_params(cfg: WindConfig | None = None) -> WindParams:
     seed = cfg.seed
     if isinstance(seed, bool | np.bool_) or not isinstance(seed, int | np.integer) or not 0 <= seed < 2**63:
         fail("wind.seed", seed, "must be an integer in [0, 2^63)")
-    return WindParams(bool(cfg.enabled), mean, sigma, L, V, turbulence_axes(mean), int(seed))
+    return WindParams(bool(cfg.enabled), mean, sigma, L, V, turbulence_axes(mean), int(seed), cls)
 
 
 def dryden_psd(omega: np.ndarray, sigma: float, L: float, V: float, first_order: bool) -> np.ndarray:
