@@ -12,7 +12,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "cable_yaw"
 
 # the base: parameters, schemas and math every layer may use (free among themselves)
-BASE = {"_jit", "config", "geometry", "io", "params", "reference", "registry", "validate"}
+BASE = {"_jit", "airflow", "config", "geometry", "io", "params", "reference", "registry", "validate"}
 # unit (a subpackage or a top-level module of cable_yaw) -> the units it may import
 ALLOWED: dict[str, set[str]] = {
     "cli": {"runs", "stability", "sim", "analysis", "control", "plant", "scenario", *BASE},

@@ -34,18 +34,20 @@ import yaml
 from cable_yaw.io.atomic import atomic_write, jsonable, plain_data
 from cable_yaw.io.schema import (
     ALL_ROOT_ATTRIBUTES,
+    ALL_SCHEMA,
+    FORM_OPTIONAL_PATHS,
     FORM_PATHS,
     LOG_DTYPES,
     LOG_FORMS,
     ROOT_ATTRIBUTES,
     ROOT_ATTRIBUTES_BY_NAME,
-    SCHEMA,
     SCHEMA_BY_PATH,
     SCHEMA_ID,
     STATUSES,
     SUMMARY_PATHS,
     TIME_PATHS,
     DatasetSpec,
+    form_holds,
     stores_metrics,
 )
 
@@ -231,7 +233,7 @@ def _check_datasets(
     unknown = sorted(set(data) - set(SCHEMA_BY_PATH))
     if unknown:
         raise RunLogError(f"unknown dataset(s): {', '.join(unknown)}")
-    foreign = [p for p in data if p not in paths]
+    foreign = [p for p in data if p not in paths and p not in FORM_OPTIONAL_PATHS[form]]
     if foreign:
         raise RunLogError(f"a {form} log holds no dataset(s) {', '.join(foreign[:6])}")
     missing = [p for p in paths if p not in data]
@@ -241,8 +243,8 @@ def _check_datasets(
 
     out: dict[str, np.ndarray] = {}
     N = -1
-    for spec in SCHEMA:
-        if spec.path not in paths:
+    for spec in ALL_SCHEMA:
+        if spec.path not in data:  # not of this form, or an optional dataset not written
             continue
         raw = np.asarray(data[spec.path])
         if raw.dtype.kind not in "biuf":
@@ -364,7 +366,7 @@ def write_run(
                 if a.name in stored:
                     f.attrs[a.name] = stored[a.name]
             groups: dict[str, h5py.Group] = {"": f}
-            for spec in SCHEMA:
+            for spec in ALL_SCHEMA:
                 if spec.path not in data:
                     continue
                 group_name, _, name = spec.path.rpartition("/")
@@ -513,7 +515,7 @@ def _check_declared_sizes(f: h5py.File, n: int) -> None:
         raise RunLogError("dataset 'time' is missing or not (N,)")
     N = int(time_ds.shape[0])
     total = 0
-    for spec in SCHEMA:
+    for spec in ALL_SCHEMA:
         ds = f.get(spec.path)
         if not isinstance(ds, h5py.Dataset):
             continue  # reported as missing (or foreign to the form) by the reader
@@ -550,8 +552,10 @@ def load_run(path: str | os.PathLike[str]) -> RunLog:
             _check_declared_sizes(f, parsed["n_quadrotors"])
             form, stored_dtype = parsed["log_form"], np.dtype(parsed["log_dtype"])
             raw: dict[str, np.ndarray] = {}
-            for spec in SCHEMA:
-                if spec.path not in FORM_PATHS[form]:
+            for spec in ALL_SCHEMA:
+                if spec.path in FORM_OPTIONAL_PATHS[form] and spec.path not in f:
+                    continue  # an optional dataset of an effect that was off
+                if not form_holds(spec.path, form):
                     if spec.path in f:
                         raise RunLogError(f"a {form} log holds no dataset '{spec.path}'")
                     continue

@@ -7,6 +7,7 @@ docs/RUNLOG.md for the contract.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 SCHEMA_ID = "cable-yaw/1"
@@ -95,7 +96,27 @@ SCHEMA: tuple[DatasetSpec, ...] = (
     _d("errors/quadrotor_heading", Nn, "rad", "none", "arccos(clip(b1c . b1)), b1c = R_d,i e1 (64)"),
     _d("errors/cable_swing", Nn, "rad", "none", "alpha_i = arccos(clip(q_i . e3)) (65)"),
 )
-SCHEMA_BY_PATH: dict[str, DatasetSpec] = {s.path: s for s in SCHEMA}
+#: Datasets present only when the effect that writes them is on (issue 12; absent from default
+#: logs and from every summary log); validated like the others when present. Each effect appends
+#: its own block.
+OPTIONAL_SCHEMA: tuple[DatasetSpec, ...] = (
+    # wind (docs/MODEL.md §17): the held wind and the quadratic drag at the sample's state
+    _d("wind/velocity", N3, "m/s", "inertial", "wind velocity at the payload (held over the plant step)"),
+    _d("wind/payload_drag", N3, "N", "inertial", "crossflow drag of the wind on the payload (W2)"),
+    _d("wind/quadrotor_drag", Nn3, "N", "inertial", "drag of the wind on quadrotor i (W3)"),
+    # rotor downwash on the rod (docs/MODEL.md §17.4)
+    _d("downwash/payload_force", N3, "N", "inertial", "force of the rotor jets on the payload (D6)"),
+    _d(
+        "downwash/payload_moment",
+        N3,
+        "N m",
+        "body",
+        "moment of the rotor jets about the payload's centre (D6)",
+    ),
+)
+OPTIONAL_PATHS: frozenset[str] = frozenset(s.path for s in OPTIONAL_SCHEMA)
+ALL_SCHEMA: tuple[DatasetSpec, ...] = (*SCHEMA, *OPTIONAL_SCHEMA)
+SCHEMA_BY_PATH: dict[str, DatasetSpec] = {s.path: s for s in ALL_SCHEMA}
 ERROR_PATHS: tuple[str, ...] = tuple(s.path for s in SCHEMA if s.path.startswith("errors/"))
 
 #: The log forms (``sim.log``): ``full`` holds every dataset of :data:`SCHEMA`; ``summary`` only
@@ -109,6 +130,17 @@ SUMMARY_PATHS: tuple[str, ...] = (
     "time", "tau", "cables/tension", "quadrotors/rotor_thrust_command", *ERROR_PATHS,
 )  # fmt: skip
 FORM_PATHS: dict[str, tuple[str, ...]] = {"full": tuple(s.path for s in SCHEMA), "summary": SUMMARY_PATHS}
+#: the optional datasets each form may hold (a summary log none)
+FORM_OPTIONAL_PATHS: dict[str, tuple[str, ...]] = {
+    "full": tuple(s.path for s in OPTIONAL_SCHEMA),
+    "summary": (),
+}
+
+
+def form_holds(path: str, form: str) -> bool:
+    """Whether a log of the form ``form`` may hold the dataset ``path`` (an optional dataset only
+    a full log, and there only when its effect was on)."""
+    return path in FORM_PATHS[form] or path in FORM_OPTIONAL_PATHS[form]
 
 
 def stores_metrics(log_form: str, log_dtype: str) -> bool:
@@ -160,8 +192,9 @@ ALL_ROOT_ATTRIBUTES = (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES)
 ROOT_ATTRIBUTES_BY_NAME: dict[str, AttrSpec] = {a.name: a for a in ALL_ROOT_ATTRIBUTES}
 
 
-def schema_markdown() -> str:
-    """The datasets of :data:`SCHEMA` as a Markdown table (path, shape, units, frame, meaning)."""
+def schema_markdown(specs: Sequence[DatasetSpec] = SCHEMA) -> str:
+    """The datasets of :data:`SCHEMA` (or ``specs``, e.g. :data:`OPTIONAL_SCHEMA`) as a Markdown
+    table (path, shape, units, frame, meaning)."""
     rows = ["| dataset | shape | units | frame | meaning |", "|---|---|---|---|---|"]
-    rows += [f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in SCHEMA]
+    rows += [f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in specs]
     return "\n".join(rows) + "\n"
