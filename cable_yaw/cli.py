@@ -44,6 +44,9 @@ commands:
   plot RUN.h5 [--out DIR]        overview and snapshot figures of any run
   animate RUN.h5 [--out FILE]    a GIF (or .mp4 with ffmpeg) of a run
   sweep-report MULTIRUN_DIR      one row per job (CSV, Markdown) and plots over the swept parameters
+  mc-report MULTIRUN_DIR [--out DIR]
+                         a Monte Carlo campaign (run -m +experiment=monte_carlo): success
+                         probabilities, metric distributions, paired GC - DYGC differences
   run [-m] [OVERRIDES]   simulate one run (or, with -m, a Hydra multirun sweep); writes run.h5 and
                          metrics.json in the run's output directory. Examples:
                            cable-yaw run controller=dygc traj=fast
@@ -286,15 +289,16 @@ def _check_job(cfg: DictConfig, multirun: bool) -> None:
     return str(run_dir)
 
 
-def validate_sweep_job(compose_job: Callable[[], DictConfig]) -> DictConfig:
+def validate_sweep_job(compose_job: Callable[[], DictConfig], context: str = "") -> DictConfig:
     """Compose one job of a sweep and check it; the sweeper calls this for every job before it
     creates the sweep directory. A bad job stops the command with one line on stderr and exit
-    status 2 (a SystemExit, which Hydra lets through and :func:`_cmd_run` returns)."""
+    status 2 (a SystemExit, which Hydra lets through and :func:`_cmd_run` returns); ``context``
+    starts that line (e.g. which Monte Carlo distribution the job probes)."""
     try:
         cfg = compose_job()
         _check_job(cfg, multirun=True)
     except (HydraException, OmegaConfBaseException, ValueError, UsageError) as exc:
-        print(f"cable-yaw: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"cable-yaw: error: {_cut(context + _one_line(exc))}", file=sys.stderr)
         raise SystemExit(2) from None
     return cfg
 
@@ -623,6 +627,12 @@ def _cmd_sweep_report(args: list[str]) -> int:
     return 0
 
 
+def _cmd_mc_report(args: list[str]) -> int:
+    from cable_yaw.mc_cli import cmd_mc_report
+
+    return cmd_mc_report(args)
+
+
 def tables_jobs(extra: list[str]):
     """The runs behind the tables: {working, literal} allocation readings x {slow, fast,
     fast_feasible} x {gc, dygc, tilt_prioritized}, each composed from conf/ with the user's extra
@@ -656,7 +666,7 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_INTERRUPTED
     commands = {
         "tables": _cmd_tables, "figures": _cmd_figures, "plot": _cmd_plot, "animate": _cmd_animate,
-        "sweep-report": _cmd_sweep_report,
+        "sweep-report": _cmd_sweep_report, "mc-report": _cmd_mc_report,
     }  # fmt: skip
     if cmd in commands:
         try:

@@ -37,12 +37,15 @@ from hydra.core.utils import JobReturn
 from hydra.types import HydraContext, TaskFunction
 from omegaconf import DictConfig, OmegaConf, open_dict
 
+from hydra_plugins.cable_yaw_sweeper import monte_carlo as mc
+
 
 @dataclass
 class CableYawSweeperConf:
     _target_: str = "hydra_plugins.cable_yaw_sweeper.sweeper.CableYawSweeper"
     max_batch_size: int | None = None
     params: dict[str, str] | None = None
+    mc: dict[str, Any] | None = None  # a Monte Carlo campaign (cable_yaw.monte_carlo, experiment=monte_carlo)
 
 
 ConfigStore.instance().store(
@@ -253,7 +256,12 @@ def _undo_if_no_job_ran(sweep_dir: Path) -> Any:
 
 
 class CableYawSweeper(BasicSweeper):
-    """BasicSweeper that composes and validates every job once, before anything is created or run."""
+    """BasicSweeper that composes and validates every job once, before anything is created or run.
+    With ``mc`` (a Monte Carlo spec) its jobs are the conditions of a campaign (``monte_carlo.py``)."""
+
+    def __init__(self, max_batch_size: int | None, params: dict[str, str] | None = None, mc: Any = None):
+        super().__init__(max_batch_size=max_batch_size, params=params)
+        self.mc = mc
 
     def setup(self, *, hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig) -> None:
         self.precomposed = PrecomposedConfigLoader(hydra_context.config_loader)
@@ -267,11 +275,18 @@ class CableYawSweeper(BasicSweeper):
         parser = OverridesParser.create(config_loader=self.precomposed.loader)
         overrides = parser.parse_overrides([*self._parse_config(), *arguments])
         self.overrides = self.split_arguments(overrides, self.max_batch_size)
+        mc_spec = mc.spec_of(self.mc)
+        if mc_spec is not None:  # the sweep's jobs are the campaign's conditions
+            conditions = [list(job) for batch in self.overrides for job in batch]
+            self.overrides = mc.batches(mc.campaign_jobs(mc_spec, conditions), self.max_batch_size)
         # resolve the sweep dir (${now:...}) in the master config first: every job copies its resolver cache
         sweep_dir = Path(self.config.hydra.sweep.dir)
         compose = JobComposer(self.precomposed.loader, self.config)
         try:
             tic = time.perf_counter()
+            if mc_spec is not None:
+                mc.check_supports(mc_spec, conditions, lambda job, why: validate_sweep_job(
+                    functools.partial(compose, job), context=why))  # fmt: skip
             jobs = [list(job) for batch in self.overrides for job in batch]
             for job in jobs:  # every job of every batch, before anything is created or run
                 self.precomposed.keep(job, validate_sweep_job(functools.partial(compose, job)))
@@ -282,6 +297,8 @@ class CableYawSweeper(BasicSweeper):
             )
             with _hold_sweep_dir(sweep_dir), _undo_if_no_job_ran(sweep_dir):
                 OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
+                if mc_spec is not None:
+                    mc.write_manifest(sweep_dir, mc_spec, conditions)
                 returns: list[list[JobReturn]] = []
                 initial_job_idx = 0
                 while not self.is_done():
