@@ -259,7 +259,8 @@ def _markdown(sweep_dir: Path, summary: dict[str, Any]) -> str:
         for m in pair["metrics"].values():
             lines.append(
                 f"| {m['label']} | {m['n']} | {_num(m['mean'])} |"
-                f" [{_num(m['t95'][0])}, {_num(m['t95'][1])}] | {m['positive']} | {m['negative']} | {_num(m['sign_test_p'], 3)} |"
+                f" [{_num(m['t95'][0])}, {_num(m['t95'][1])}] | {m['positive']} | {m['negative']} |"
+                f" {_num(m['sign_test_p'], 3)} |"
             )
     return "\n".join(lines) + "\n"
 
