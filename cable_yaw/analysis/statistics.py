@@ -29,7 +29,8 @@ def wilson_interval(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     denom = 1.0 + z * z / n
     centre = (p + z * z / (2 * n)) / denom
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # the ends are exactly 0 at k = 0 and 1 at k = n (centre - half cancels only up to rounding)
+    return (0.0 if k == 0 else centre - half), (1.0 if k == n else centre + half)
 
 
 def t_interval(x: Sequence[float], level: float = 0.95) -> tuple[float, float, float]:
