@@ -7,6 +7,8 @@ Public API:
   ``result.status``, ``result.metrics``, ``result.datasets``), ``log = load_run("run.h5")``;
 * the plant alone (no Hydra): :class:`Plant` (build, initialise, step, simulate),
   :class:`PlantConfig`, :class:`IntegratorConfig`, :func:`make_plant_params`;
+* Monte Carlo: ``cy.monte_carlo(["traj=fast"], sweep_dir=..., samples=100, launcher="joblib")``
+  runs (or resumes) ``+experiment=monte_carlo``; ``cy.mc_report(sweep_dir)`` writes its report;
 * :class:`ParameterError` for every invalid parameter.
 """
 
@@ -46,10 +48,26 @@ def load_run(path):
     return _load_run(path)
 
 
+def monte_carlo(overrides=(), **kwargs):
+    """Run or resume a Monte Carlo campaign; see :func:`cable_yaw.monte_carlo.monte_carlo`."""
+    from cable_yaw.monte_carlo import monte_carlo as _monte_carlo
+
+    return _monte_carlo(overrides, **kwargs)
+
+
+def mc_report(sweep_dir, out=None):
+    """Write a campaign's report (``cable-yaw mc-report``); returns (summary, paths)."""
+    from cable_yaw.analysis.mc_report import mc_report as _mc_report
+
+    return _mc_report(sweep_dir, out)
+
+
 __all__ = [
     "RunConfig",
     "compose",
     "load_run",
+    "mc_report",
+    "monte_carlo",
     "simulate",
     "IntegratorConfig",
     "OpenLoopResult",

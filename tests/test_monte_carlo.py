@@ -112,7 +112,9 @@ def test_draws_follow_their_distribution(node, dist):
 def test_choice_frequencies():
     """Chi-square of the counts of a weighted choice: below its 0.1 % critical value (2 dof)."""
     p = [0.2, 0.5, 0.3]
-    s = parse_spec({"seed": 1, "samples": N_STAT, "draws": {"c": {"dist": "choice", "values": ["a", 2, 3.5], "p": p}}})
+    s = parse_spec(
+        {"seed": 1, "samples": N_STAT, "draws": {"c": {"dist": "choice", "values": ["a", 2, 3.5], "p": p}}}
+    )
     x = [s.values(k)["c"] for k in range(N_STAT)]
     counts = np.array([x.count("a"), x.count(2), x.count(3.5)])
     assert counts.sum() == N_STAT
@@ -128,14 +130,19 @@ def test_choice_frequencies():
         ({"draws": {"a": {"dist": "gamma", "k": 1.0}}}, "hydra.sweeper.mc.draws.a.dist"),
         ({"draws": {"a": {"dist": "uniform", "low": 2.0, "high": 1.0}}}, "hydra.sweeper.mc.draws.a.high"),
         ({"draws": {"a": {"dist": "normal", "mean": 1.0}}}, "hydra.sweeper.mc.draws.a.std"),
-        ({"draws": {"a": {"dist": "choice", "values": [1, 2], "p": [0.5, 0.6]}}}, "hydra.sweeper.mc.draws.a.p"),
+        (
+            {"draws": {"a": {"dist": "choice", "values": [1, 2], "p": [0.5, 0.6]}}},
+            "hydra.sweeper.mc.draws.a.p",
+        ),
         ({"draws": {"a": 3.0}}, "hydra.sweeper.mc.draws.a"),
         ({"colour": 1}, "hydra.sweeper.mc.colour"),
     ],
 )
 def test_bad_specs_name_the_field(node, field):
     with pytest.raises(ParameterError, match=f"^{field.replace('.', '[.]')}"):
-        parse_spec({"seed": 0, "samples": 2, "draws": {"b": {"dist": "uniform", "low": 0, "high": 1}}, **node})
+        parse_spec(
+            {"seed": 0, "samples": 2, "draws": {"b": {"dist": "uniform", "low": 0, "high": 1}}, **node}
+        )
 
 
 def test_a_drawn_key_that_is_also_swept_is_refused():
@@ -168,7 +175,11 @@ def test_t_interval_sign_test_and_ecdf():
     mean, lo, hi = t_interval([1.0, 2.0, 3.0, 4.0, 5.0])  # t_{4, 0.975} = 2.776445, s = sqrt(2.5)
     assert mean == 3.0 and hi - mean == pytest.approx(2.776445 * math.sqrt(2.5) / math.sqrt(5), rel=1e-6)
     assert lo == pytest.approx(2 * mean - hi)
-    assert sign_test([1.0] * 8 + [-2.0] * 2 + [0.0] * 3) == (8, 2, pytest.approx(2 * 56 / 1024))  # zeros dropped
+    assert sign_test([1.0] * 8 + [-2.0] * 2 + [0.0] * 3) == (
+        8,
+        2,
+        pytest.approx(2 * 56 / 1024),
+    )  # zeros dropped
     assert sign_test([]) == (0, 0, 1.0)
     x, f = ecdf([3.0, 1.0, 2.0, 2.0])
     assert x.tolist() == [1.0, 2.0, 2.0, 3.0] and f.tolist() == [0.25, 0.5, 0.75, 1.0]
@@ -208,10 +219,19 @@ def test_a_distribution_that_can_draw_an_invalid_value_exits_2_before_any_job(tm
             f"hydra.sweep.dir={sweep}")  # fmt: skip
     assert p.returncode == 2
     lines = p.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("cable-yaw: error: hydra.sweeper.mc.draws.plant.cable_stiffness")
+    assert len(lines) == 1 and lines[0].startswith(
+        "cable-yaw: error: hydra.sweeper.mc.draws.plant.cable_stiffness"
+    )
     assert "down to -inf" in lines[0] and "must be a finite number > 0" in lines[0]
     assert not sweep.exists() and "Launching" not in p.stdout
-    p = cli("run", "-m", "+experiment=monte_carlo", *SHORT, "hydra.sweeper.mc.samples=-3", f"hydra.sweep.dir={sweep}")
+    p = cli(
+        "run",
+        "-m",
+        "+experiment=monte_carlo",
+        *SHORT,
+        "hydra.sweeper.mc.samples=-3",
+        f"hydra.sweep.dir={sweep}",
+    )
     assert p.returncode == 2 and "hydra.sweeper.mc.samples = -3" in p.stderr and not sweep.exists()
 
 
@@ -267,7 +287,9 @@ def test_mc_report_on_a_finished_and_a_resumed_campaign(tmp_path, monkeypatch, c
     assert (pair["a"], pair["b"], pair["samples"]) == ("controller=gc", "controller=dygc", 3)
     key = "quadrotor_tilt_rmse_deg[1]"
     rows = pd.read_csv(report / "runs.csv")
-    gc, dy = (rows[rows["condition"] == c].set_index("sample")[key] for c in ("controller=gc", "controller=dygc"))
+    gc, dy = (
+        rows[rows["condition"] == c].set_index("sample")[key] for c in ("controller=gc", "controller=dygc")
+    )
     assert pair["metrics"][key]["differences"] == pytest.approx((gc - dy).dropna().tolist(), rel=1e-12)
 
     (sweep / "5" / "run.h5").unlink()  # as if job 5 had not finished: a partial campaign

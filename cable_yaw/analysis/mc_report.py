@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from cable_yaw.analysis.statistics import ecdf, sign_test, t_interval, wilson_interval
-from cable_yaw.analysis.sweeps import collect
+from cable_yaw.analysis.sweeps import job_row
 from cable_yaw.analysis.tables import table_rows
 from cable_yaw.io.runlog import write_json_atomic, write_text_atomic
 from cable_yaw.monte_carlo import MANIFEST
@@ -43,7 +43,8 @@ def metric_columns(df: pd.DataFrame) -> list[tuple[str, str]]:
     for r in table_rows(max(n, 1)):
         col = r.metric if r.index is None else f"{r.metric}[{r.index}]"
         if col in df.columns:
-            out.append((col, f"{r.section.split(' [')[0]} {r.component}"))
+            name, _, unit = r.section.partition(" [")  # "Payload position RMSE [m]" -> ... X [m]
+            out.append((col, f"{name} {r.component}" + (f" [{unit.split(']')[0]}]" if unit else "")))
     return out
 
 
@@ -56,8 +57,9 @@ def _condition_labels(conditions: list[list[str]]) -> list[str]:
 
 def load_campaign(sweep_dir: str | Path) -> tuple[dict[str, Any], pd.DataFrame]:
     """The campaign's manifest and one row per job of it (``sample``, ``condition``, ``status``,
-    the metrics; a job not started yet has status ``pending``). Job folders the manifest does not
-    list (a campaign re-run with a smaller N) are left out."""
+    the metrics: :func:`~cable_yaw.analysis.sweeps.job_row`; a job not started yet has status
+    ``pending``). Job folders the manifest does not list (a campaign re-run with a smaller N) are
+    left out."""
     root = Path(sweep_dir)
     try:
         manifest = json.loads((root / MANIFEST).read_text(encoding="utf-8"))
@@ -68,12 +70,11 @@ def load_campaign(sweep_dir: str | Path) -> tuple[dict[str, Any], pd.DataFrame]:
             f"{root}: no readable {MANIFEST} ({' '.join(str(exc).split())}): not a Monte Carlo campaign"
             " (cable-yaw run -m +experiment=monte_carlo)"
         ) from None
-    found = collect(root)
-    rows = {str(r["job"]): r for r in found.to_dict("records")} if len(found) else {}
     labels = _condition_labels(conditions)
     out = []
     for job, (k, c) in sorted(jobs.items(), key=lambda kv: int(kv[0])):
-        row = dict(rows.get(job, {"job": job, "status": "pending", "reason": "not run yet"}))
+        folder = root / job  # hydra.sweep.subdir = ${hydra.job.num}
+        row = job_row(folder) if folder.is_dir() else {"status": "pending", "reason": "not run yet"}
         out.append({"job": int(job), "sample": k, "condition": labels[c]} | row | {"job": int(job)})
     return manifest, pd.DataFrame(out)
 

@@ -9,9 +9,14 @@
 # Default: 100 samples x {GC, DYGC} on the slow path, the payload mass +-10 % (truncated normal,
 # std 5 %), summary logs (the report needs only the metrics). Add the effects' seeds when they exist,
 # e.g. hydra.sweeper.mc.seeds=[wind.seed,sensing.seed].
+# Lean jobs (~0.03 s of CPU less per job, a third of Hydra's per-job work): no .hydra/ record and
+# no Hydra job log per job (the run's log holds its overrides and config; mc.json the campaign).
+defaults:
+  - override /hydra/job_logging: none
 sim:
   log: summary
 hydra:
+  output_subdir: null
   sweep:
     dir: outputs/multirun/monte_carlo/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
