@@ -4,7 +4,8 @@
 # integer seed, the same for every condition of sample k (common random numbers), from
 # SeedSequence(mc.seed, (k, key)): sample k is the same whatever N, launcher or order
 # (cable_yaw/monte_carlo.py). Each job is an ordinary run whose overrides carry its values.
-#   cable-yaw run -m +experiment=monte_carlo hydra/launcher=joblib [hydra.sweeper.mc.samples=1000]
+#   cable-yaw run -m +experiment=monte_carlo hydra/launcher=joblib hydra.launcher.batch_size=16 \
+#       [hydra.sweeper.mc.samples=500]   (batch_size: joblib ships 16 jobs per task, ~0.05 s CPU less per job)
 #   cable-yaw mc-report outputs/multirun/monte_carlo/<date>
 # Default: 100 samples x {GC, DYGC} on the slow path, the payload mass +-10 % (truncated normal,
 # std 5 %), summary logs (the report needs only the metrics). Add the effects' seeds when they exist,
