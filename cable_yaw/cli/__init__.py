@@ -30,6 +30,9 @@ commands:
   sweep-report MULTIRUN_DIR      one row per job (CSV, Markdown) and plots over the swept parameters
   stability [--at hover|accel|lap] [OVERRIDES] | stability sweep KEY=a:b:n [--at ...] [OVERRIDES]
                          the closed loop linearised: least stable modes, stability.json, eigenvalues.png
+  mc-report MULTIRUN_DIR [--out DIR]
+                         a Monte Carlo campaign (run -m +experiment=monte_carlo): success
+                         probabilities, metric distributions, paired GC - DYGC differences
   run [-m] [OVERRIDES]   simulate one run (or, with -m, a Hydra multirun sweep); writes run.h5 and
                          metrics.json in the run's output directory. Examples:
                            cable-yaw run controller=dygc traj=fast
@@ -37,13 +40,19 @@ commands:
                          Hydra's own flags work too: --cfg job, --help, hydra.run.dir=DIR.
 """
 
-# front ends that live with their feature (each module's ``main(args) -> int``), imported on use
-FEATURE_COMMANDS = {"stability": "cable_yaw.cli.stability"}
+# front ends of the features' commands ("module:function(args) -> int"), imported on use so that
+# `cable-yaw run` does not load them
+FEATURE_COMMANDS = {
+    "stability": "cable_yaw.cli.stability:main",
+    "mc-report": "cable_yaw.cli.monte_carlo:cmd_mc_report",
+}
 
 
-def _feature_command(module: str) -> Callable[[list[str]], int]:
+def _feature_command(target: str) -> Callable[[list[str]], int]:
+    module, function = target.split(":")
+
     def command(args: list[str]) -> int:
-        return importlib.import_module(module).main(args)
+        return getattr(importlib.import_module(module), function)(args)
 
     return command
 

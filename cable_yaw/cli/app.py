@@ -252,15 +252,16 @@ def _check_job(cfg: DictConfig, multirun: bool) -> None:
     return str(run_dir)
 
 
-def validate_sweep_job(compose_job: Callable[[], DictConfig]) -> DictConfig:
+def validate_sweep_job(compose_job: Callable[[], DictConfig], context: str = "") -> DictConfig:
     """Compose one job of a sweep and check it; the sweeper calls this for every job before it
     creates the sweep directory. A bad job stops the command with one line on stderr and exit
-    status 2 (a SystemExit, which Hydra lets through and :func:`_cmd_run` returns)."""
+    status 2 (a SystemExit, which Hydra lets through and :func:`_cmd_run` returns); ``context``
+    starts that line (e.g. which Monte Carlo distribution the job probes)."""
     try:
         cfg = compose_job()
         _check_job(cfg, multirun=True)
     except (HydraException, OmegaConfBaseException, ValueError, UsageError) as exc:
-        print(f"cable-yaw: error: {_one_line(exc)}", file=sys.stderr)
+        print(f"cable-yaw: error: {_cut(context + _one_line(exc))}", file=sys.stderr)
         raise SystemExit(2) from None
     return cfg
 
