@@ -28,7 +28,8 @@ code, and every result, is the same as a warm process gave before.
 function with its own source file only; a caller that inlined an edited helper of another file
 (geometry.py) would load its old code. The stamp here also holds :data:`KERNEL_SOURCES_HASH`, a
 hash of every module that defines kernels and of the package modules they import (their constants
-are frozen into the compiled code), so an edit to any of them recompiles every kernel. The cache
+are frozen into the compiled code), and the text of the generated controller dispatch
+(:mod:`cable_yaw.control.dispatch`), so an edit to any of them recompiles every kernel. The cache
 files stay where numba puts them (``NUMBA_CACHE_DIR`` if set, else ``__pycache__`` beside the
 source if writable, else the user cache directory), so ``make clean-cache`` still clears them.
 """
@@ -44,6 +45,8 @@ from llvmlite import binding as ll
 from numba import njit
 from numba.core import caching, codegen
 from numba.core.registry import cpu_target
+
+from cable_yaw.control.dispatch import dispatch_source
 
 
 def _caching(name: str):
@@ -85,7 +88,9 @@ def kernel_sources() -> list[Path]:
     """The modules that define compiled functions (they import this module) and, transitively,
     the package modules they import at module level (their constants are frozen into the
     compiled code); sorted."""
-    texts = {f: f.read_text(encoding="utf-8") for f in _PACKAGE.rglob("*.py")}
+    # not __pycache__: the generated dispatch (control/dispatch.py) may be written there
+    files = (f for f in _PACKAGE.rglob("*.py") if "__pycache__" not in f.relative_to(_PACKAGE).parts)
+    texts = {f: f.read_text(encoding="utf-8") for f in files}
     todo = [f for f, t in texts.items() if "cable_yaw._jit import" in t]
     seen = set(todo) | {Path(__file__).resolve()}
     while todo:
@@ -96,14 +101,16 @@ def kernel_sources() -> list[Path]:
     return sorted(seen)
 
 
-def _hash_sources(files: list[Path]) -> str:
+def _hash_sources(files: list[Path], generated: tuple[str, ...] = ()) -> str:
     h = hashlib.sha256()
     for f in files:
         h.update(f.relative_to(_PACKAGE).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    for text in generated:
+        h.update(b"generated\0" + text.encode() + b"\0")
     return h.hexdigest()
 
 
-KERNEL_SOURCES_HASH = _hash_sources(kernel_sources())
+KERNEL_SOURCES_HASH = _hash_sources(kernel_sources(), (dispatch_source(),))
 
 
 class _KernelSourcesStamp:

@@ -26,7 +26,7 @@ from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException, ValidationError
 
-from cable_yaw.config import TRAJECTORY_SCHEMAS, RunConfig, TrajectoryBaseConfig, from_dict
+from cable_yaw.config import RunConfig, TrajectoryBaseConfig, from_dict, trajectory_schemas
 from cable_yaw.params import ParameterError
 
 CONF_DIR = str(Path(__file__).resolve().parent.parent / "conf")
@@ -60,7 +60,7 @@ def _store_schemas() -> None:
     schema = OmegaConf.structured(RunConfig)
     schema.traj = OmegaConf.structured(TrajectoryBaseConfig)
     cs.store(name="run_schema", node=schema)
-    for kind, cls in TRAJECTORY_SCHEMAS.items():
+    for kind, cls in trajectory_schemas().items():
         cs.store(group="traj", name=f"schema_{kind}", node=cls)
 
 

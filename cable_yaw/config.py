@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import functools
+import importlib
 import math
 import typing
 from collections.abc import Mapping
@@ -166,9 +167,10 @@ class ControllerConfig:
 
 @dataclass
 class TrajectoryBaseConfig:
-    """What every trajectory config has: ``kind`` selects its schema and builder (the registry
-    :data:`TRAJECTORY_SCHEMAS`, and ``cable_yaw.scenario.trajectories`` for the builders);
-    ``name`` labels the run."""
+    """What every trajectory config has: ``kind`` selects its schema and builder
+    (:func:`trajectory_schemas`, and ``cable_yaw.scenario.trajectories`` for the builders);
+    ``name`` labels the run. A trajectory's own schema subclasses this one in its module of
+    ``scenario/`` (the figure-eight's, the run's default, is :class:`TrajectoryConfig` here)."""
 
     kind: str = "figure_eight"
     name: str = "slow"
@@ -179,7 +181,7 @@ class TrajectoryBaseConfig:
     @staticmethod
     def schema_for(data: Mapping[str, Any]) -> type:
         """The schema dataclass of a plain trajectory mapping (by its ``kind``; for ``from_dict``)."""
-        return TRAJECTORY_SCHEMAS.get(data.get("kind", "figure_eight"), TrajectoryConfig)
+        return trajectory_schemas().get(data.get("kind", "figure_eight"), TrajectoryConfig)
 
 
 @dataclass
@@ -200,57 +202,28 @@ class TrajectoryConfig(TrajectoryBaseConfig):
     blend_time: float = 2.0  # T_b, s (smooth prep only)
 
 
-@dataclass
-class WaypointsConfig(TrajectoryBaseConfig):
-    """A path through points at given times (``traj=waypoints``): the interpolating septic spline
-    at rest (zero velocity, acceleration, jerk) at both ends, so the reference is C^3 (the jerk
-    the attitude feed-forward (58) needs is continuous); held at the last point after the last
-    time. Generic preparation before it: ascent to the first point, hover."""
-
-    builder: ClassVar[str] = "cable_yaw.scenario.waypoints:WaypointPath.from_config"
-    kind: str = "waypoints"
-    name: str = "waypoints"
-    # inertial [x, y, z] m, e3 down (z = -altitude < 0); at least 2, one per time
-    points: Any = field(
-        default_factory=lambda: [
-            [0.0, 0.0, -1.0],
-            [2.0, 1.0, -1.5],
-            [0.0, 2.0, -1.0],
-            [-2.0, 1.0, -1.5],
-            [0.0, 0.0, -1.0],
-        ]
-    )
-    times: Any = field(default_factory=lambda: [0.0, 6.0, 12.0, 18.0, 24.0])  # t, s, strictly increasing
-    ascent_time: float = 5.0  # s
-    hover_time: float = 5.0  # s (t = times[0] at its end: the yaw switch)
-    yaw_mode: str = "fixed"  # payload yaw R0d: "fixed" (R_z(yaw)) | "velocity" (heading (58))
-    yaw: float = 0.0  # rad, for yaw_mode = fixed
+@functools.cache
+def trajectory_schemas() -> dict[str, type]:
+    """``traj.kind`` -> schema dataclass of every declared trajectory (a module of ``scenario/``
+    with ``TRAJECTORY = {"kind", "schema", "doc"}``, :func:`cable_yaw.registry.declared_trajectories`),
+    imported on first use: the schema of a trajectory lives in its own module, which imports this
+    one. Each schema's ``kind`` default must be its declared kind."""
+    out: dict[str, type] = {}
+    for kind, ref in R.declared_trajectories().items():
+        module, _, name = ref.partition(":")
+        schema = getattr(importlib.import_module(module), name, None)
+        if not (isinstance(schema, type) and issubclass(schema, TrajectoryBaseConfig)) or schema.kind != kind:
+            raise RuntimeError(f"{ref}: TRAJECTORY names no TrajectoryBaseConfig with kind = {kind!r}")
+        out[kind] = schema
+    return out
 
 
-@dataclass
-class StepConfig(TrajectoryBaseConfig):
-    """Hover, then a smoothed step of the payload position (``traj=step``; for gain work): at
-    t = 0 the hover point moves by ``size`` along ``direction`` with the septic smoothstep S7
-    over ``rise_time`` (C^3). Generic preparation before it: ascent, hover."""
-
-    builder: ClassVar[str] = "cable_yaw.scenario.step:HoverStep.from_config"
-    kind: str = "step"
-    name: str = "step"
-    position: Any = field(default_factory=lambda: [0.0, 0.0, -1.0])  # hover point, inertial m, z < 0
-    direction: Any = field(default_factory=lambda: [1.0, 0.0, 0.0])  # inertial, normalised
-    size: float = 0.5  # m (may be negative)
-    rise_time: float = 2.0  # s
-    ascent_time: float = 5.0  # s
-    hover_time: float = 10.0  # s (t = 0, the step and the yaw switch, at its end)
-    yaw_mode: str = "fixed"  # payload yaw R0d: "fixed" (R_z(yaw)) | "velocity" (heading (58))
-    yaw: float = 0.0  # rad, for yaw_mode = fixed
-
-
-TRAJECTORY_SCHEMAS: dict[str, type] = {
-    "figure_eight": TrajectoryConfig,
-    "waypoints": WaypointsConfig,
-    "step": StepConfig,
-}
+def __getattr__(name: str) -> Any:
+    # TRAJECTORY_SCHEMAS is built on first access: its schemas live in the modules of scenario/,
+    # which import this module
+    if name == "TRAJECTORY_SCHEMAS":
+        return trajectory_schemas()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 PAPER_VIEWPOINTS = ((-6.0, 0.0), (0.0, 2.0), (0.0, -2.0), (6.0, 0.0))  # n = 4 (Q19 assumption)

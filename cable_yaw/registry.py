@@ -128,11 +128,10 @@ INTEGRATORS = registry(
 CONTROL_DIR = Path(__file__).resolve().parent / "control"
 
 
-def declared_options(folder: Path, package: str, marker: str = "CONTROLLER") -> list[tuple]:
-    """``(name, id, doc, builder)`` of every module ``folder/*.py`` that declares, at module level,
-    ``MARKER = {"name": ..., "id": ..., "doc": ...}`` (a literal dict), sorted by id; the builder
-    is that module's ``make_own_params``. The files are read with :mod:`ast`, not imported, so
-    that the schema (cable_yaw.config) is built without importing any numba code."""
+def declarations(folder: Path, marker: str) -> list[tuple[Path, dict]]:
+    """``(file, dict)`` of every module ``folder/*.py`` that declares, at module level,
+    ``MARKER = {...}`` (a literal dict), in file order. The files are read with :mod:`ast`, not
+    imported, so that the schema (cable_yaw.config) is built without importing any numba code."""
     found = []
     declares = re.compile(rf"^{marker}\s*[:=]", re.M)
     for f in sorted(folder.glob("*.py")):
@@ -147,9 +146,21 @@ def declared_options(folder: Path, package: str, marker: str = "CONTROLLER") -> 
                 d = ast.literal_eval(node.value)
             except ValueError:
                 d = None
-            if not isinstance(d, dict) or not isinstance(d.get("name"), str) or type(d.get("id")) is not int:
-                raise RuntimeError(f"{f}: {marker} must be a literal dict with a str 'name' and an int 'id'")
-            found.append((d["name"], d["id"], str(d.get("doc", "")), f"{package}.{f.stem}:make_own_params"))
+            if not isinstance(d, dict):
+                raise RuntimeError(f"{f}: {marker} must be a literal dict")
+            found.append((f, d))
+    return found
+
+
+def declared_options(folder: Path, package: str, marker: str = "CONTROLLER") -> list[tuple]:
+    """``(name, id, doc, builder)`` of every module ``folder/*.py`` that declares, at module level,
+    ``MARKER = {"name": ..., "id": ..., "doc": ...}`` (a literal dict), sorted by id; the builder
+    is that module's ``make_own_params``."""
+    found = []
+    for f, d in declarations(folder, marker):
+        if not isinstance(d.get("name"), str) or type(d.get("id")) is not int:
+            raise RuntimeError(f"{f}: {marker} must be a literal dict with a str 'name' and an int 'id'")
+        found.append((d["name"], d["id"], str(d.get("doc", "")), f"{package}.{f.stem}:make_own_params"))
     return sorted(found, key=lambda o: o[1])
 
 
@@ -215,6 +226,26 @@ ATTITUDE_INTEGRAL = registry(
 )  # fmt: skip
 
 # ---- scenario ---------------------------------------------------------------------------------
+SCENARIO_DIR = Path(__file__).resolve().parent / "scenario"
+
+
+def declared_trajectories(folder: Path = SCENARIO_DIR, package: str = "cable_yaw.scenario") -> dict[str, str]:
+    """``kind -> "module:Schema"`` of every module ``folder/*.py`` that declares, at module level,
+    ``TRAJECTORY = {"kind": ..., "schema": ..., "doc": ...}``: ``kind`` is the value of
+    ``traj.kind`` that selects it, ``schema`` the name of its config dataclass in that module
+    (a :class:`cable_yaw.config.TrajectoryBaseConfig` that names its builder); in file order.
+    The schemas themselves are imported on first use (:func:`cable_yaw.config.trajectory_schemas`)."""
+    found: dict[str, str] = {}
+    for f, d in declarations(folder, "TRAJECTORY"):
+        kind, schema = d.get("kind"), d.get("schema")
+        if not isinstance(kind, str) or not isinstance(schema, str):
+            raise RuntimeError(f"{f}: TRAJECTORY must be a literal dict with a str 'kind' and 'schema'")
+        if kind in found:
+            raise RuntimeError(f"{f}: trajectory kind {kind!r} declared twice")
+        found[kind] = f"{package}.{f.stem}:{schema}"
+    return found
+
+
 PREP_MODES = registry(
     "traj.prep", "PrepMode",
     ("smooth", 0, "C^3 preparatory phase (§11.3 reading)"),

@@ -41,7 +41,10 @@ import subprocess  # noqa: E402
 import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+import numpy as np  # noqa: E402
+
 import cable_yaw.registry as R  # noqa: E402
+from cable_yaw import load_run  # noqa: E402
 
 TOY = '''"""A toy law."""
 CONTROLLER = {"name": "toy_pd", "id": 7, "doc": "a toy"}
@@ -73,24 +76,162 @@ def test_declared_options_reads_the_files_of_a_folder(tmp_path):
         R.declared_options(tmp_path, "pkg")
 
 
-def test_adding_a_controller_file_registers_it_and_undispatched_it_is_refused(tmp_path):
-    """In a copy of the package: one new file in control/ is a registered, composable controller
-    name; without its branch in control/attitude.py it is refused before anything runs."""
-    pkg = Path(R.__file__).resolve().parent
-    shutil.copytree(pkg, tmp_path / "cable_yaw", ignore=shutil.ignore_patterns("__pycache__"))
-    (tmp_path / "cable_yaw" / "control" / "toy_pd.py").write_text(TOY)
+def _package_copy(root: Path) -> Path:
+    """A copy of the package, its configs and the Hydra plugins in ``root`` (no caches)."""
+    src = Path(R.__file__).resolve().parents[1]
+    for d in ("cable_yaw", "conf", "hydra_plugins"):
+        shutil.copytree(src / d, root / d, ignore=shutil.ignore_patterns("__pycache__"))
+    return root
+
+
+def _env(root: Path, **extra: str) -> dict[str, str]:
+    return {"PYTHONPATH": str(root), "PATH": "/usr/bin:/bin", "HOME": str(root), **extra}
+
+
+def test_a_controller_module_without_its_kernel_is_refused(tmp_path):
+    """In a copy of the package: a module of control/ that declares CONTROLLER is a registered,
+    composable controller name; without the ``attitude_moment`` kernel it gets no branch in the
+    generated dispatch and is refused before anything runs."""
+    root = _package_copy(tmp_path)
+    (root / "cable_yaw" / "control" / "toy_pd.py").write_text(TOY)
     code = (
         "import cable_yaw.registry as R, cable_yaw.config as C\n"
         "from cable_yaw.params import ParameterError\n"
+        "from cable_yaw.control.attitude import DISPATCHED_CONTROLLERS\n"
         "from cable_yaw.sim.runner import prepare\n"
         "assert R.CONTROLLERS.id('toy_pd') == 7 and 'toy_pd' in C.ControllerName.__members__\n"
+        "assert 7 not in DISPATCHED_CONTROLLERS\n"
         "cfg = C.RunConfig(); cfg.controller.name = C.ControllerName.toy_pd\n"
         "try:\n    prepare(cfg)\nexcept ParameterError as e:\n    print(e)\n"
     )
     out = subprocess.run(
-        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True,
-        env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin", "NUMBA_DISABLE_JIT": "1"},
+        [sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True,
+        env=_env(root, NUMBA_DISABLE_JIT="1", NUMBA_CACHE_DIR=str(root / "nc")),
     )  # fmt: skip
     assert out.stdout.strip() == (
-        "controller.name = 'toy_pd': id 7 has no branch in control/attitude.py (registered only)"
+        "controller.name = 'toy_pd': id 7 has no branch in the attitude dispatch: its module defines "
+        "no attitude_moment kernel (registered only; control/dispatch.py)"
     )
+
+
+# A new attitude controller, complete: its module (registry entry, parameter builder, kernel) ...
+TOY_CONTROLLER = '''"""PD on SO(3) without feed-forward (a toy): M = -kR e_R - kW Omega (body, N m)."""
+
+from cable_yaw._jit import jit
+from cable_yaw.control.cooperative import attitude_errors
+from cable_yaw.control.params import own_params
+
+CONTROLLER = {"name": "toy_pd", "id": 7, "doc": "a toy PD"}
+
+
+def make_own_params(given, gains, P):
+    return own_params("controller.params", given, {"kR": 2.5, "kW": 0.5})
+
+
+@jit(inline="always")
+def attitude_moment(i, R, W, J, Rd, eI, CS, C):
+    eR, _, _ = attitude_errors(R, Rd, W, W)
+    kR, kW = C.own[0], C.own[1]
+    return (-kR * eR[0] - kW * W[0], -kR * eR[1] - kW * W[1], -kR * eR[2] - kW * W[2]), (0.0, 0.0, 0.0)
+'''
+# ... and its yaml
+TOY_CONTROLLER_YAML = """defaults:
+  - _readings
+  - _self_
+
+name: toy_pd
+params:
+  kR: 3.0
+  kW: 0.6
+"""
+# A new trajectory, complete: its module (schema, registry entry, path) ...
+TOY_TRAJECTORY = '''"""x0d(t) = p + c t^4 e1 from rest (the test's toy; inertial, e3 down, SI units)."""
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+
+from cable_yaw.config import TrajectoryBaseConfig
+from cable_yaw.scenario.reference import PreparedPath, prep_times, yaw_choice
+
+TRAJECTORY = {"kind": "quartic", "schema": "QuarticConfig", "doc": "a toy path"}
+
+
+@dataclass
+class QuarticConfig(TrajectoryBaseConfig):
+    builder: ClassVar[str] = "cable_yaw.scenario.quartic:Quartic.from_config"
+    kind: str = "quartic"
+    name: str = "quartic"
+    start: Any = field(default_factory=lambda: [0.0, 0.0, -1.0])
+    c: float = 0.1  # m/s^4
+    ascent_time: float = 5.0
+    hover_time: float = 5.0
+    yaw_mode: str = "fixed"
+    yaw: float = 0.0
+
+
+class Quartic(PreparedPath):
+    def __init__(self, p, c, ascent, hover, yaw_mode, yaw):
+        super().__init__(ascent, hover, 0.0, yaw_mode, yaw)
+        self.p, self.c = p, c
+
+    @classmethod
+    def from_config(cls, cfg):
+        p = np.array(cfg.start, float)
+        return cls(p, float(cfg.c), *prep_times("traj", cfg), *yaw_choice("traj", cfg))
+
+    def path(self, t):
+        e, c, t = np.array([1.0, 0.0, 0.0]), self.c, t[:, None]
+        return self.p + c * t**4 * e, 4 * c * t**3 * e, 12 * c * t**2 * e, 24 * c * t * e
+'''
+# ... and its yaml
+TOY_TRAJECTORY_YAML = """defaults:
+  - schema_quartic
+  - _self_
+
+name: quartic
+c: 0.2
+"""
+
+
+@pytest.mark.slow
+def test_a_controller_and_a_trajectory_in_two_files_each_run_end_to_end(tmp_path):
+    """In a copy of the package, the two files of a new controller and the two of a new
+    trajectory (nothing else edited) make ``cable-yaw run controller=toy_pd traj=quartic`` run,
+    compiled, from an empty numba cache: the log's commanded moments are the toy law's on the
+    logged states, and its desired positions are the toy path's."""
+    root = _package_copy(tmp_path / "src")
+    files = {
+        "cable_yaw/control/toy_pd.py": TOY_CONTROLLER,
+        "conf/controller/toy_pd.yaml": TOY_CONTROLLER_YAML,
+        "cable_yaw/scenario/quartic.py": TOY_TRAJECTORY,
+        "conf/traj/quartic.yaml": TOY_TRAJECTORY_YAML,
+    }
+    for name, text in files.items():
+        (root / name).write_text(text)
+    out = tmp_path / "run"
+    p = subprocess.run(
+        [sys.executable, "-m", "cable_yaw.cli", "run", "controller=toy_pd", "traj=quartic", "sim.t_end=0.2",
+         f"hydra.run.dir={out}"],
+        cwd=root, capture_output=True, text=True, timeout=1200,
+        env=_env(root, NUMBA_CACHE_DIR=str(tmp_path / "nc")),
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    # the generated dispatch went to the cache directory, not into the sources
+    assert not list((root / "cable_yaw").rglob("attitude_dispatch_*.py"))
+    assert list((tmp_path / "nc").rglob("attitude_dispatch_*.py"))
+
+    log = load_run(out / "run.h5")
+    assert log.attrs["status"] == "completed" and log.attrs["traj"] == "quartic"
+    assert log.attrs["config"]["controller"]["name"] == "toy_pd"
+    assert (out / "metrics.json").exists()
+    R_, Rd = log["quadrotors/attitude"], log["quadrotors/attitude_desired"]
+    E = np.einsum("kiba,kibc->kiac", Rd, R_) - np.einsum("kiba,kibc->kiac", R_, Rd)  # Rd^T R - R^T Rd
+    eR = 0.5 * np.stack([E[..., 2, 1], E[..., 0, 2], E[..., 1, 0]], axis=-1)
+    W = log["quadrotors/angular_velocity"]
+    np.testing.assert_allclose(log["quadrotors/moment_command"], -3.0 * eR - 0.6 * W, rtol=1e-9, atol=1e-12)
+    t = np.clip(log.time, 0.0, None)[:, None]
+    x = np.array([0.0, 0.0, -1.0]) + 0.2 * t**4 * np.array([1.0, 0.0, 0.0])
+    np.testing.assert_allclose(log["payload/position_desired"], x, rtol=0, atol=1e-12)
+    assert log.time[-1] > 0.15

@@ -20,18 +20,16 @@ from cable_yaw.config import (
     EvalConfig,
     RunConfig,
     SimConfig,
-    StepConfig,
     TrajectoryConfig,
-    WaypointsConfig,
 )
 from cable_yaw.params import ParameterError
 from cable_yaw.reference import REF_COLS, reference_row
 from cable_yaw.scenario.figure_eight import FigureEight
 from cable_yaw.scenario.reference import PreparedPath, build_reference_table
-from cable_yaw.scenario.step import HoverStep
+from cable_yaw.scenario.step import HoverStep, StepConfig
 from cable_yaw.scenario.trajectories import TRAJECTORIES, make_trajectory
 from cable_yaw.scenario.trajectory import payload_attitude_reference, payload_reference
-from cable_yaw.scenario.waypoints import WaypointPath
+from cable_yaw.scenario.waypoints import WaypointPath, WaypointsConfig
 from cable_yaw.sim.runner import prepare, simulate
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -14,19 +14,16 @@ from __future__ import annotations
 import math
 
 from cable_yaw._jit import jit
-from cable_yaw.control.dygc import dygc_moment
-from cable_yaw.control.gc import gc_moment
-from cable_yaw.control.params import ATT_INTEGRAL_TRAPEZOID, CONTROLLER_DYGC, CONTROLLER_GC
-from cable_yaw.control.tilt_prioritized import tilt_prioritized_moment
+from cable_yaw.control.dispatch import load_dispatch
+from cable_yaw.control.params import ATT_INTEGRAL_TRAPEZOID
 from cable_yaw.geometry import col, dot, load3, load33, mat_at, row3, row9
 from cable_yaw.plant.actuators import allocate
 from cable_yaw.plant.state import quad_base
-from cable_yaw.registry import CONTROLLERS
 
-CONTROLLER_TILT_PRIORITIZED = CONTROLLERS.id("tilt_prioritized")
-
-# the controller ids this kernel has a branch for (make_control_params refuses any other)
-DISPATCHED_CONTROLLERS = (CONTROLLER_DYGC, CONTROLLER_GC, CONTROLLER_TILT_PRIORITIZED)
+_DISPATCH = load_dispatch()
+controller_moment = _DISPATCH.controller_moment
+# the controller ids the generated dispatch has a branch for (make_control_params refuses any other)
+DISPATCHED_CONTROLLERS = _DISPATCH.DISPATCHED_CONTROLLERS
 
 
 @jit(inline="always")
@@ -45,16 +42,8 @@ def attitude_update(y, P, C, CS):
         f = -dot(row3(CS.u, i), col(R, 2))
         eI = row3(CS.integ, i)
         Rd = row9(CS.Rd, i)
-        if C.controller == CONTROLLER_DYGC:
-            M, rate = dygc_moment(
-                R, W, J, row3(CS.b3d, i), row3(CS.b3d_dot, i), row3(CS.b3d_ddot, i), row3(CS.b1c, i), Rd,
-                row3(CS.Wd, i), row3(CS.Wd_dot, i), eI, C,
-            )  # fmt: skip
-        elif C.controller == CONTROLLER_GC:
-            M, rate = gc_moment(R, W, J, Rd, row3(CS.Wd, i), row3(CS.Wd_dot, i), eI, C)
-        elif C.controller == CONTROLLER_TILT_PRIORITIZED:
-            M, rate = tilt_prioritized_moment(R, W, J, Rd, row3(CS.Wd, i), row3(CS.Wd_dot, i), C)
-        else:  # an id without a branch: NaN commands (the loop stops as diverged), never a default
+        known, M, rate = controller_moment(i, R, W, J, Rd, eI, CS, C)
+        if not known:  # an id without a branch: NaN commands (the loop stops as diverged)
             for j in range(4):
                 CS.rotor_cmd[i, j] = math.nan
             for k in range(3):

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from cable_yaw._jit import jit
 from cable_yaw.control.params import own_params
-from cable_yaw.geometry import add, col, cross, dot, matvec, scale, sub
+from cable_yaw.geometry import add, col, cross, dot, matvec, row3, scale, sub
 
 # the registry entry (cable_yaw.registry.CONTROLLERS reads it from this file): config name, kernel id
 CONTROLLER = {"name": "dygc", "id": 0, "doc": "decoupled-yaw geometric control on S2 x S1 (§8)"}
@@ -43,6 +43,16 @@ def dygc_moment(R, W, J, b3d, b3d_dot, b3d_ddot, b1c, Rd, Wd, Wd_dot, eI, C):
     M3 = -C.ky * ey - C.kwy * ewy - C.kIy * eI[2] + J3 * w3d_dot  # (55)
     s = add(ewb, scale(C.cIb, eb))
     return (M1, M2, M3), (dot(s, b1), dot(s, b2), ewy + C.cIy * ey)
+
+
+@jit(inline="always")
+def attitude_moment(i, R, W, J, Rd, eI, CS, C):
+    """The attitude layer's call (the kernel contract of control/dispatch.py): dygc_moment for
+    quadrotor i with its references from the controller state CS. Returns (M, rate)."""
+    return dygc_moment(
+        R, W, J, row3(CS.b3d, i), row3(CS.b3d_dot, i), row3(CS.b3d_ddot, i), row3(CS.b1c, i), Rd,
+        row3(CS.Wd, i), row3(CS.Wd_dot, i), eI, C,
+    )  # fmt: skip
 
 
 def make_own_params(given: dict, gains: object, P: object) -> tuple:

@@ -6,7 +6,7 @@ from __future__ import annotations
 from cable_yaw._jit import jit
 from cable_yaw.control.cooperative import attitude_errors
 from cable_yaw.control.params import own_params
-from cable_yaw.geometry import add, cross, matTmul, matvec
+from cable_yaw.geometry import add, cross, matTmul, matvec, row3
 
 # the registry entry (cable_yaw.registry.CONTROLLERS reads it from this file): config name, kernel id
 CONTROLLER = {"name": "gc", "id": 1, "doc": "geometric PID on SO(3) (§9)"}
@@ -32,6 +32,13 @@ def gc_moment(R, W, J, Rd, Wd, Wd_dot, eI, C):
     M = add(M, add(cross(Wr, matvec(J, Wr)), matvec(J, matvec(matTmul(R, Rd), Wd_dot))))
     c = C.gc_c
     return M, add(eW, (c[0] * eR[0], c[1] * eR[1], c[2] * eR[2]))
+
+
+@jit(inline="always")
+def attitude_moment(i, R, W, J, Rd, eI, CS, C):
+    """The attitude layer's call (the kernel contract of control/dispatch.py): gc_moment for
+    quadrotor i with its references from the controller state CS. Returns (M, rate)."""
+    return gc_moment(R, W, J, Rd, row3(CS.Wd, i), row3(CS.Wd_dot, i), eI, C)
 
 
 def make_own_params(given: dict, gains: object, P: object) -> tuple:

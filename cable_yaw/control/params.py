@@ -183,7 +183,8 @@ def _check_dispatched(ctrl: R.Option) -> None:
         fail(
             "controller.name",
             ctrl.name,
-            f"id {ctrl.id} has no branch in control/attitude.py (registered only)",
+            f"id {ctrl.id} has no branch in the attitude dispatch: its module defines no "
+            "attitude_moment kernel (registered only; control/dispatch.py)",
         )
 
 

@@ -32,7 +32,7 @@ from typing import Any
 
 from cable_yaw._jit import jit
 from cable_yaw.control.params import own_params
-from cable_yaw.geometry import add, cross, matTmul, matvec, sub
+from cable_yaw.geometry import add, cross, matTmul, matvec, row3, sub
 
 # the registry entry (cable_yaw.registry.CONTROLLERS reads it from this file): config name, kernel id
 CONTROLLER = {
@@ -95,3 +95,10 @@ def tilt_prioritized_moment(R, W, J, Rd, Wd, Wd_dot, C):
     )
     M = add(matvec(J, alpha), cross(W, matvec(J, W)))
     return M, (0.0, 0.0, 0.0)
+
+
+@jit(inline="always")
+def attitude_moment(i, R, W, J, Rd, eI, CS, C):
+    """The attitude layer's call (the kernel contract of control/dispatch.py): tilt_prioritized_moment for
+    quadrotor i with its references from the controller state CS. Returns (M, rate)."""
+    return tilt_prioritized_moment(R, W, J, Rd, row3(CS.Wd, i), row3(CS.Wd_dot, i), C)

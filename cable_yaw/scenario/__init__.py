@@ -28,7 +28,7 @@ from cable_yaw.scenario.heading import (
     make_heading_params,
 )
 from cable_yaw.scenario.reference import PreparedPath, Trajectory, build_reference_table
-from cable_yaw.scenario.trajectories import TRAJECTORIES, make_trajectory
+from cable_yaw.scenario.trajectories import make_trajectory, trajectory_builders
 from cable_yaw.scenario.trajectory import (
     PREP_LITERAL,
     PREP_SMOOTH,
@@ -44,7 +44,6 @@ from cable_yaw.scenario.trajectory import (
 __all__ = [
     "PREP_LITERAL",
     "PREP_SMOOTH",
-    "TRAJECTORIES",
     "VIEWPOINT_FROM_ACTUAL",
     "VIEWPOINT_FROM_DESIRED",
     "DisturbanceParams",
@@ -65,4 +64,5 @@ __all__ = [
     "payload_reference",
     "sample_payload_reference",
     "t_of_tau",
+    "trajectory_builders",
 ]

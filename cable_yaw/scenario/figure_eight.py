@@ -22,6 +22,14 @@ from cable_yaw.scenario.trajectory import (
     sample_payload_reference,
 )
 
+# the registry entry (cable_yaw.registry.declared_trajectories reads it): traj.kind and schema
+# (the figure-eight's schema is the run's default, so it lives in cable_yaw.config)
+TRAJECTORY = {
+    "kind": "figure_eight",
+    "schema": "TrajectoryConfig",
+    "doc": "the paper's figure-eight (56)/(57)",
+}
+
 
 @jit
 def fill_reference_rows(taus, TP, out):

@@ -9,13 +9,37 @@ direction; inertial frame, e3 down, SI units. For gain work: a clean transient f
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
 
 import numpy as np
 
-from cable_yaw.config import StepConfig
+from cable_yaw.config import TrajectoryBaseConfig
 from cable_yaw.params import _fail, _positive
 from cable_yaw.scenario.reference import Arrays, PreparedPath, prep_times, yaw_choice
 from cable_yaw.scenario.trajectory import _poly48
+
+# the registry entry (cable_yaw.registry.declared_trajectories reads it): traj.kind and schema
+TRAJECTORY = {"kind": "step", "schema": "StepConfig", "doc": "hover, then a smoothed step of the position"}
+
+
+@dataclass
+class StepConfig(TrajectoryBaseConfig):
+    """Hover, then a smoothed step of the payload position (``traj=step``; for gain work): at
+    t = 0 the hover point moves by ``size`` along ``direction`` with the septic smoothstep S7
+    over ``rise_time`` (C^3). Generic preparation before it: ascent, hover."""
+
+    builder: ClassVar[str] = "cable_yaw.scenario.step:HoverStep.from_config"
+    kind: str = "step"
+    name: str = "step"
+    position: Any = field(default_factory=lambda: [0.0, 0.0, -1.0])  # hover point, inertial m, z < 0
+    direction: Any = field(default_factory=lambda: [1.0, 0.0, 0.0])  # inertial, normalised
+    size: float = 0.5  # m (may be negative)
+    rise_time: float = 2.0  # s
+    ascent_time: float = 5.0  # s
+    hover_time: float = 10.0  # s (t = 0, the step and the yaw switch, at its end)
+    yaw_mode: str = "fixed"  # payload yaw R0d: "fixed" (R_z(yaw)) | "velocity" (heading (58))
+    yaw: float = 0.0  # rad, for yaw_mode = fixed
 
 
 def _vector(field: str, value, allowed: str) -> np.ndarray:

@@ -8,11 +8,49 @@ attitude feed-forward (58) uses is continuous everywhere. Inertial frame, e3 dow
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
 import numpy as np
 
-from cable_yaw.config import WaypointsConfig
+from cable_yaw.config import TrajectoryBaseConfig
 from cable_yaw.params import _fail
 from cable_yaw.scenario.reference import Arrays, PreparedPath, prep_times, yaw_choice
+
+# the registry entry (cable_yaw.registry.declared_trajectories reads it): traj.kind and schema
+TRAJECTORY = {
+    "kind": "waypoints",
+    "schema": "WaypointsConfig",
+    "doc": "a septic spline through points at given times",
+}
+
+
+@dataclass
+class WaypointsConfig(TrajectoryBaseConfig):
+    """A path through points at given times (``traj=waypoints``): the interpolating septic spline
+    at rest (zero velocity, acceleration, jerk) at both ends, so the reference is C^3 (the jerk
+    the attitude feed-forward (58) needs is continuous); held at the last point after the last
+    time. Generic preparation before it: ascent to the first point, hover."""
+
+    builder: ClassVar[str] = "cable_yaw.scenario.waypoints:WaypointPath.from_config"
+    kind: str = "waypoints"
+    name: str = "waypoints"
+    # inertial [x, y, z] m, e3 down (z = -altitude < 0); at least 2, one per time
+    points: Any = field(
+        default_factory=lambda: [
+            [0.0, 0.0, -1.0],
+            [2.0, 1.0, -1.5],
+            [0.0, 2.0, -1.0],
+            [-2.0, 1.0, -1.5],
+            [0.0, 0.0, -1.0],
+        ]
+    )
+    times: Any = field(default_factory=lambda: [0.0, 6.0, 12.0, 18.0, 24.0])  # t, s, strictly increasing
+    ascent_time: float = 5.0  # s
+    hover_time: float = 5.0  # s (t = times[0] at its end: the yaw switch)
+    yaw_mode: str = "fixed"  # payload yaw R0d: "fixed" (R_z(yaw)) | "velocity" (heading (58))
+    yaw: float = 0.0  # rad, for yaw_mode = fixed
+
 
 DEGREE = 7
 _AT_REST = [(1, np.zeros(3)), (2, np.zeros(3)), (3, np.zeros(3))]  # v, a, jerk = 0
