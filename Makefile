@@ -48,6 +48,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench_plant.py
 	$(PY) benchmarks/bench_closed_loop.py
 	$(PY) benchmarks/bench_sweep.py
+	$(PY) benchmarks/bench_compile.py
 
 # drop numba's compiled-code caches (in-tree __pycache__; a NUMBA_CACHE_DIR is the user's own).
 # Never needed for correctness: every cached kernel is stamped with a hash of all kernel
