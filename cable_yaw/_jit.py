@@ -43,8 +43,8 @@ from pathlib import Path
 
 from llvmlite import binding as ll
 from numba import njit
-from numba.core import caching, codegen
-from numba.core.registry import cpu_target
+from numba.core import caching, codegen, errors, types
+from numba.core.registry import CPUDispatcher, cpu_target
 
 from cable_yaw.control.dispatch import dispatch_source
 
@@ -170,6 +170,39 @@ def _install_library_class() -> None:
 
 _install_library_class()
 
+
+class _PlainIntsFirstDispatcher(CPUDispatcher):
+    """A dispatcher that, called from compiled code with constant integer arguments, compiles for
+    their plain types first (``int64``, not ``Literal[int](3)``), and for the literal types only
+    if that fails to type. numba's own rule for its overloads, applied to ours: otherwise every
+    distinct constant (``load3(y, 0)``, ``load3(y, 3)``, ``row3(a, 2)``, ...) is a specialisation
+    of its own, compiled and cached separately (a fifth of the kernels compiled by a cold run).
+    Callers link a copy of the callee and optimise it with the constant propagated, so the
+    generated code is the one the literal specialisation gave."""
+
+    def get_call_template(self, args, kws):
+        plain = tuple(types.unliteral(a) for a in args)
+        if plain != tuple(args) and not kws:
+            try:
+                return super().get_call_template(plain, kws)
+            except errors.TypingError:
+                pass  # the kernel needs a constant (a tuple index, ...): specialise on it
+        return super().get_call_template(args, kws)
+
+
+def _decorator(**options):
+    """``njit(**options)`` with :class:`_PlainIntsFirstDispatcher` (``@jit`` and ``@jit(...)``)."""
+
+    def decorate(fn=None, **more):
+        if fn is None:
+            return partial(decorate, **more)
+        dispatcher = njit(**options, **more)(fn)
+        dispatcher.__class__ = _PlainIntsFirstDispatcher  # same layout: a subclass adding one method
+        return dispatcher
+
+    return decorate
+
+
 _OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": {"contract", "arcp", "nsz"}}
-jit = partial(njit, **_OPTIONS, _nrt=False)
-jit_alloc = partial(njit, **_OPTIONS)
+jit = _decorator(**_OPTIONS, _nrt=False)
+jit_alloc = _decorator(**_OPTIONS)

@@ -115,7 +115,8 @@ def test_a_controller_module_without_its_kernel_is_refused(tmp_path):
 
 
 # A new attitude controller, complete: its module (registry entry, parameter builder, kernel) ...
-TOY_CONTROLLER = '''"""PD on SO(3) without feed-forward (a toy): M = -kR e_R - kW Omega (body, N m)."""
+TOY_CONTROLLER = '''"""PD on SO(3) without feed-forward (a toy): M = -g (k_R e_R + k_W Omega), body, N m,
+with GC's diagonal gains (63) scaled by its own parameter g."""
 
 from cable_yaw._jit import jit
 from cable_yaw.control.cooperative import attitude_errors
@@ -125,14 +126,16 @@ CONTROLLER = {"name": "toy_pd", "id": 7, "doc": "a toy PD"}
 
 
 def make_own_params(given, gains, P):
-    return own_params("controller.params", given, {"kR": 2.5, "kW": 0.5})
+    return own_params("controller.params", given, {"g": 1.0})
 
 
 @jit(inline="always")
 def attitude_moment(i, R, W, J, Rd, eI, CS, C):
     eR, _, _ = attitude_errors(R, Rd, W, W)
-    kR, kW = C.own[0], C.own[1]
-    return (-kR * eR[0] - kW * W[0], -kR * eR[1] - kW * W[1], -kR * eR[2] - kW * W[2]), (0.0, 0.0, 0.0)
+    g = C.own[0]
+    M1 = -g * (C.kb * eR[0] + C.kwb * W[0])
+    M2 = -g * (C.kb * eR[1] + C.kwb * W[1])
+    return (M1, M2, -g * (C.ky * eR[2] + C.kwy * W[2])), (0.0, 0.0, 0.0)
 '''
 # ... and its yaml
 TOY_CONTROLLER_YAML = """defaults:
@@ -141,8 +144,7 @@ TOY_CONTROLLER_YAML = """defaults:
 
 name: toy_pd
 params:
-  kR: 3.0
-  kW: 0.6
+  g: 1.2
 """
 # A new trajectory, complete: its module (schema, registry entry, path) ...
 TOY_TRAJECTORY = '''"""x0d(t) = p + c t^4 e1 from rest (the test's toy; inertial, e3 down, SI units)."""
@@ -230,7 +232,12 @@ def test_a_controller_and_a_trajectory_in_two_files_each_run_end_to_end(tmp_path
     E = np.einsum("kiba,kibc->kiac", Rd, R_) - np.einsum("kiba,kibc->kiac", R_, Rd)  # Rd^T R - R^T Rd
     eR = 0.5 * np.stack([E[..., 2, 1], E[..., 0, 2], E[..., 1, 0]], axis=-1)
     W = log["quadrotors/angular_velocity"]
-    np.testing.assert_allclose(log["quadrotors/moment_command"], -3.0 * eR - 0.6 * W, rtol=1e-9, atol=1e-12)
+    gains = log.attrs["config"]["gains"]
+    kR = np.array([gains["kb"], gains["kb"], gains["ky"]])
+    kW = np.array([gains["kwb"], gains["kwb"], gains["kwy"]])
+    np.testing.assert_allclose(
+        log["quadrotors/moment_command"], -1.2 * (kR * eR + kW * W), rtol=1e-9, atol=1e-12
+    )
     t = np.clip(log.time, 0.0, None)[:, None]
     x = np.array([0.0, 0.0, -1.0]) + 0.2 * t**4 * np.array([1.0, 0.0, 0.0])
     np.testing.assert_allclose(log["payload/position_desired"], x, rtol=0, atol=1e-12)

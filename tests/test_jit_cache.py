@@ -102,7 +102,7 @@ def test_kernel_sources_cover_every_compiled_module_and_what_it_imports():
     defining = {
         f.relative_to(PACKAGE).as_posix()
         for f in PACKAGE.rglob("*.py")
-        if "cable_yaw._jit import" in f.read_text()
+        if "cable_yaw._jit import" in f.read_text() and "__pycache__" not in f.parts
     }
     assert defining <= files
     assert {"_jit.py", "geometry.py", "control/params.py", "plant/state.py", "config.py"} <= files
@@ -111,3 +111,43 @@ def test_kernel_sources_cover_every_compiled_module_and_what_it_imports():
     importers = [f for f in defining if "from cable_yaw.io.runlog import" in (PACKAGE / f).read_text()]
     assert ("io/runlog.py" in files) == bool(importers)
     assert len(_jit.KERNEL_SOURCES_HASH) == 64
+
+
+def test_the_hash_holds_the_generated_dispatch_and_not_the_caches():
+    """The generated controller dispatch (control/dispatch.py) is part of the kernel hash; files
+    under __pycache__ (where that dispatch may be written) are not sources."""
+    from cable_yaw.control.dispatch import dispatch_source
+
+    sources = _jit.kernel_sources()
+    assert not [f for f in sources if "__pycache__" in f.parts]
+    assert (PACKAGE / "control" / "dispatch.py") in sources
+    assert _jit.KERNEL_SOURCES_HASH == _jit._hash_sources(sources, (dispatch_source(),))
+    assert _jit.KERNEL_SOURCES_HASH != _jit._hash_sources(sources, (dispatch_source() + "#",))
+    assert _jit.KERNEL_SOURCES_HASH != _jit._hash_sources(sources)
+
+
+def test_constant_int_arguments_compile_one_plain_specialisation():
+    """A kernel called from compiled code with several constant ints is compiled once, for int64
+    (not once per constant); one that needs the constant (a heterogeneous tuple's index) still
+    gets its literal specialisation."""
+    from numba.core import types
+
+    jit = _jit._decorator(_nrt=False)  # the project's dispatcher, without the cache (fresh signatures)
+
+    @jit
+    def pick(a, i):
+        return a[i] + i
+
+    @jit
+    def field(t, i):
+        return t[i]
+
+    @jit
+    def caller(a, t):
+        return pick(a, 0) + pick(a, 1) + pick(a, 2) + field(t, 0) + field(t, 1)
+
+    import numpy as np
+
+    assert caller(np.array([1.0, 2.0, 3.0]), (4.0, 5)) == 1.0 + 3.0 + 5.0 + 4.0 + 5.0
+    assert [tuple(s.args) for s in pick.nopython_signatures] == [(types.float64[::1], types.int64)]
+    assert {s.args[1] for s in field.nopython_signatures} == {types.literal(0), types.literal(1)}
