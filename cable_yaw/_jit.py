@@ -197,7 +197,8 @@ def _decorator(**options):
         if fn is None:
             return partial(decorate, **more)
         dispatcher = njit(**options, **more)(fn)
-        dispatcher.__class__ = _PlainIntsFirstDispatcher  # same layout: a subclass adding one method
+        if type(dispatcher) is CPUDispatcher:  # not under NUMBA_DISABLE_JIT (a plain function)
+            dispatcher.__class__ = _PlainIntsFirstDispatcher  # same layout: one method added
         return dispatcher
 
     return decorate
