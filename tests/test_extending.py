@@ -36,6 +36,7 @@ def test_builder_resolves_a_dotted_attribute():
 
 
 # ---- controllers: a kernel module declares its registry entry ---------------------------------
+import json  # noqa: E402
 import shutil  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
@@ -84,6 +85,13 @@ def _package_copy(root: Path) -> Path:
     return root
 
 
+def _rotation(rng: np.random.Generator) -> np.ndarray:
+    """A random rotation matrix (QR of a Gaussian matrix, det +1)."""
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q = q * np.sign(np.diag(r))
+    return q if np.linalg.det(q) > 0 else -q
+
+
 def _env(root: Path, **extra: str) -> dict[str, str]:
     return {"PYTHONPATH": str(root), "PATH": "/usr/bin:/bin", "HOME": str(root), **extra}
 
@@ -115,12 +123,13 @@ def test_a_controller_module_without_its_kernel_is_refused(tmp_path):
 
 
 # A new attitude controller, complete: its module (registry entry, parameter builder, kernel) ...
-TOY_CONTROLLER = '''"""PD on SO(3) without feed-forward (a toy): M = -g (k_R e_R + k_W Omega), body, N m,
-with GC's diagonal gains (63) scaled by its own parameter g."""
+TOY_CONTROLLER = '''"""GC without its integral, feedback gains scaled by g (a toy; body frame, N m):
+M = -g (k_R e_R + k_W e_W) + W_r x J W_r + J R^T R_d Wd',  W_r = R^T R_d Wd, k_R, k_W of (63)."""
 
 from cable_yaw._jit import jit
 from cable_yaw.control.cooperative import attitude_errors
 from cable_yaw.control.params import own_params
+from cable_yaw.geometry import add, cross, matTmul, matvec, row3
 
 CONTROLLER = {"name": "toy_pd", "id": 7, "doc": "a toy PD"}
 
@@ -131,11 +140,15 @@ def make_own_params(given, gains, P):
 
 @jit(inline="always")
 def attitude_moment(i, R, W, J, Rd, eI, CS, C):
-    eR, _, _ = attitude_errors(R, Rd, W, W)
+    eR, eW, Wr = attitude_errors(R, Rd, W, row3(CS.Wd, i))
     g = C.own[0]
-    M1 = -g * (C.kb * eR[0] + C.kwb * W[0])
-    M2 = -g * (C.kb * eR[1] + C.kwb * W[1])
-    return (M1, M2, -g * (C.ky * eR[2] + C.kwy * W[2])), (0.0, 0.0, 0.0)
+    fb = (
+        -g * (C.kb * eR[0] + C.kwb * eW[0]),
+        -g * (C.kb * eR[1] + C.kwb * eW[1]),
+        -g * (C.ky * eR[2] + C.kwy * eW[2]),
+    )
+    ff = add(cross(Wr, matvec(J, Wr)), matvec(J, matvec(matTmul(R, Rd), row3(CS.Wd_dot, i))))
+    return add(fb, ff), (0.0, 0.0, 0.0)
 '''
 # ... and its yaml
 TOY_CONTROLLER_YAML = """defaults:
@@ -201,8 +214,9 @@ c: 0.2
 def test_a_controller_and_a_trajectory_in_two_files_each_run_end_to_end(tmp_path):
     """In a copy of the package, the two files of a new controller and the two of a new
     trajectory (nothing else edited) make ``cable-yaw run controller=toy_pd traj=quartic`` run,
-    compiled, from an empty numba cache: the log's commanded moments are the toy law's on the
-    logged states, and its desired positions are the toy path's."""
+    compiled, from an empty numba cache: the generated dispatch's branch of the new id computes the
+    toy law (against a numpy transcription, on a random state), and the log's desired positions
+    are the toy path's."""
     root = _package_copy(tmp_path / "src")
     files = {
         "cable_yaw/control/toy_pd.py": TOY_CONTROLLER,
@@ -228,17 +242,43 @@ def test_a_controller_and_a_trajectory_in_two_files_each_run_end_to_end(tmp_path
     assert log.attrs["status"] == "completed" and log.attrs["traj"] == "quartic"
     assert log.attrs["config"]["controller"]["name"] == "toy_pd"
     assert (out / "metrics.json").exists()
-    R_, Rd = log["quadrotors/attitude"], log["quadrotors/attitude_desired"]
-    E = np.einsum("kiba,kibc->kiac", Rd, R_) - np.einsum("kiba,kibc->kiac", R_, Rd)  # Rd^T R - R^T Rd
-    eR = 0.5 * np.stack([E[..., 2, 1], E[..., 0, 2], E[..., 1, 0]], axis=-1)
-    W = log["quadrotors/angular_velocity"]
+    # the law that ran: the generated dispatch's branch of id 7, called on random states, against
+    # a numpy transcription of the toy law
+    code = (
+        "import json, numpy as np, cable_yaw\n"
+        "from cable_yaw.control.attitude import controller_moment\n"
+        "from cable_yaw.control.state import make_ctrl_state\n"
+        "from cable_yaw.sim.runner import prepare\n"
+        "pp = prepare(cable_yaw.compose(['controller=toy_pd']))\n"
+        "x = json.loads(input())\n"
+        "CS = make_ctrl_state(4); CS.Wd[1] = x['Wd']; CS.Wd_dot[1] = x['Wd_dot']\n"
+        "t = lambda k: tuple(np.ravel(x[k]))\n"
+        "print(json.dumps(controller_moment(1, t('R'), t('W'), t('J'), t('Rd'), (0.0,) * 3, CS, pp.C)))\n"
+    )
+    rng = np.random.default_rng(7)
+    x = {
+        "R": _rotation(rng), "Rd": _rotation(rng), "W": rng.normal(size=3), "Wd": rng.normal(size=3),
+        "Wd_dot": rng.normal(size=3), "J": np.diag([0.0025, 0.0026, 0.0043]),
+    }  # fmt: skip
+    p = subprocess.run(
+        [sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=1200,
+        input=json.dumps({k: v.tolist() for k, v in x.items()}),
+        env=_env(root, NUMBA_CACHE_DIR=str(tmp_path / "nc")),
+    )  # fmt: skip
+    assert p.returncode == 0, p.stderr
+    known, M, rate = json.loads(p.stdout)
     gains = log.attrs["config"]["gains"]
     kR = np.array([gains["kb"], gains["kb"], gains["ky"]])
     kW = np.array([gains["kwb"], gains["kwb"], gains["kwy"]])
-    np.testing.assert_allclose(
-        log["quadrotors/moment_command"], -1.2 * (kR * eR + kW * W), rtol=1e-9, atol=1e-12
-    )
-    t = np.clip(log.time, 0.0, None)[:, None]
+    R, Rd, W, J = x["R"], x["Rd"], x["W"], x["J"]
+    S = Rd.T @ R - R.T @ Rd
+    eR = 0.5 * np.array([S[2, 1], S[0, 2], S[1, 0]])
+    Wr = R.T @ Rd @ x["Wd"]
+    expected = -1.2 * (kR * eR + kW * (W - Wr)) + np.cross(Wr, J @ Wr) + J @ R.T @ Rd @ x["Wd_dot"]
+    assert known and rate == [0.0, 0.0, 0.0]
+    np.testing.assert_allclose(M, expected, rtol=1e-12, atol=1e-15)
+    hover = log.time >= -4.99  # after the generic ascent (5 s): the hover at the start, then the path
+    t = np.clip(log.time[hover], 0.0, None)[:, None]
     x = np.array([0.0, 0.0, -1.0]) + 0.2 * t**4 * np.array([1.0, 0.0, 0.0])
-    np.testing.assert_allclose(log["payload/position_desired"], x, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(log["payload/position_desired"][hover], x, rtol=0, atol=1e-12)
     assert log.time[-1] > 0.15
