@@ -73,8 +73,8 @@ def main(argv: list[str] | None = None) -> None:
         cold, warm = [c for c, _ in rows], [w for _, w in rows]
         print(f"  {name:8s} cold start {_summary(cold)}   warm start {_summary(warm)}   [{checkouts[name]}]")
     if args.baseline is not None:
-        ratio = statistics.median(c for c, _ in res["this"]) / statistics.median(c for c, _ in res["baseline"])
-        print(f"  cold compile, this / baseline: {ratio:.3f}")
+        this, base = ([c for c, _ in res[k]] for k in ("this", "baseline"))
+        print(f"  cold compile, this / baseline: {statistics.median(this) / statistics.median(base):.3f}")
 
 
 if __name__ == "__main__":
