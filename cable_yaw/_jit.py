@@ -28,7 +28,8 @@ code, and every result, is the same as a warm process gave before.
 function with its own source file only; a caller that inlined an edited helper of another file
 (geometry.py) would load its old code. The stamp here also holds :data:`KERNEL_SOURCES_HASH`, a
 hash of every module that defines kernels and of the package modules they import (their constants
-are frozen into the compiled code), so an edit to any of them recompiles every kernel. The cache
+are frozen into the compiled code), and the text of the generated controller dispatch
+(:mod:`cable_yaw.control.dispatch`), so an edit to any of them recompiles every kernel. The cache
 files stay where numba puts them (``NUMBA_CACHE_DIR`` if set, else ``__pycache__`` beside the
 source if writable, else the user cache directory), so ``make clean-cache`` still clears them.
 """
@@ -42,8 +43,10 @@ from pathlib import Path
 
 from llvmlite import binding as ll
 from numba import njit
-from numba.core import caching, codegen
-from numba.core.registry import cpu_target
+from numba.core import caching, codegen, errors, types
+from numba.core.registry import CPUDispatcher, cpu_target
+
+from cable_yaw.control.dispatch import dispatch_source
 
 
 def _caching(name: str):
@@ -85,7 +88,9 @@ def kernel_sources() -> list[Path]:
     """The modules that define compiled functions (they import this module) and, transitively,
     the package modules they import at module level (their constants are frozen into the
     compiled code); sorted."""
-    texts = {f: f.read_text(encoding="utf-8") for f in _PACKAGE.rglob("*.py")}
+    # not __pycache__: the generated dispatch (control/dispatch.py) may be written there
+    files = (f for f in _PACKAGE.rglob("*.py") if "__pycache__" not in f.relative_to(_PACKAGE).parts)
+    texts = {f: f.read_text(encoding="utf-8") for f in files}
     todo = [f for f, t in texts.items() if "cable_yaw._jit import" in t]
     seen = set(todo) | {Path(__file__).resolve()}
     while todo:
@@ -96,14 +101,16 @@ def kernel_sources() -> list[Path]:
     return sorted(seen)
 
 
-def _hash_sources(files: list[Path]) -> str:
+def _hash_sources(files: list[Path], generated: tuple[str, ...] = ()) -> str:
     h = hashlib.sha256()
     for f in files:
         h.update(f.relative_to(_PACKAGE).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    for text in generated:
+        h.update(b"generated\0" + text.encode() + b"\0")
     return h.hexdigest()
 
 
-KERNEL_SOURCES_HASH = _hash_sources(kernel_sources())
+KERNEL_SOURCES_HASH = _hash_sources(kernel_sources(), (dispatch_source(),))
 
 
 class _KernelSourcesStamp:
@@ -163,6 +170,40 @@ def _install_library_class() -> None:
 
 _install_library_class()
 
+
+class _PlainIntsFirstDispatcher(CPUDispatcher):
+    """A dispatcher that, called from compiled code with constant integer arguments, compiles for
+    their plain types first (``int64``, not ``Literal[int](3)``), and for the literal types only
+    if that fails to type. numba's own rule for its overloads, applied to ours: otherwise every
+    distinct constant (``load3(y, 0)``, ``load3(y, 3)``, ``row3(a, 2)``, ...) is a specialisation
+    of its own, compiled and cached separately (a fifth of the kernels compiled by a cold run).
+    Callers link a copy of the callee and optimise it with the constant propagated, so the
+    generated code is the one the literal specialisation gave."""
+
+    def get_call_template(self, args, kws):
+        plain = tuple(types.unliteral(a) for a in args)
+        if plain != tuple(args) and not kws:
+            try:
+                return super().get_call_template(plain, kws)
+            except errors.TypingError:
+                pass  # the kernel needs a constant (a tuple index, ...): specialise on it
+        return super().get_call_template(args, kws)
+
+
+def _decorator(**options):
+    """``njit(**options)`` with :class:`_PlainIntsFirstDispatcher` (``@jit`` and ``@jit(...)``)."""
+
+    def decorate(fn=None, **more):
+        if fn is None:
+            return partial(decorate, **more)
+        dispatcher = njit(**options, **more)(fn)
+        if type(dispatcher) is CPUDispatcher:  # not under NUMBA_DISABLE_JIT (a plain function)
+            dispatcher.__class__ = _PlainIntsFirstDispatcher  # same layout: one method added
+        return dispatcher
+
+    return decorate
+
+
 _OPTIONS = {"cache": True, "error_model": "numpy", "fastmath": {"contract", "arcp", "nsz"}}
-jit = partial(njit, **_OPTIONS, _nrt=False)
-jit_alloc = partial(njit, **_OPTIONS)
+jit = _decorator(**_OPTIONS, _nrt=False)
+jit_alloc = _decorator(**_OPTIONS)

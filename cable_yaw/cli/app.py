@@ -28,7 +28,7 @@ from hydra.errors import HydraException
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException, ValidationError
 
-from cable_yaw.config import TRAJECTORY_SCHEMAS, RunConfig, TrajectoryBaseConfig, check_known_keys, from_dict
+from cable_yaw.config import RunConfig, TrajectoryBaseConfig, check_known_keys, from_dict, trajectory_schemas
 from cable_yaw.params import ParameterError
 
 CONF_DIR = str(Path(__file__).resolve().parents[2] / "conf")
@@ -43,7 +43,7 @@ def _store_schemas() -> None:
     schema = OmegaConf.structured(RunConfig)
     schema.traj = OmegaConf.structured(TrajectoryBaseConfig)
     cs.store(name="run_schema", node=schema)
-    for kind, cls in TRAJECTORY_SCHEMAS.items():
+    for kind, cls in trajectory_schemas().items():
         cs.store(group="traj", name=f"schema_{kind}", node=cls)
 
 
