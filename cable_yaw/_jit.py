@@ -46,7 +46,7 @@ from numba import njit
 from numba.core import caching, codegen, errors, types
 from numba.core.registry import CPUDispatcher, cpu_target
 
-from cable_yaw.control.dispatch import dispatch_source
+from cable_yaw.registry import dispatch_source
 
 
 def _caching(name: str):
@@ -57,8 +57,8 @@ def _caching(name: str):
 _PACKAGE = Path(__file__).resolve().parent
 # module-level imports only: an import inside a Python function feeds no kernel's globals
 _IMPORT = re.compile(
-    r"^(?:from\s+(cable_yaw[\w.]*)\s+import\s+\(?([\w\s,]+)|import\s+(cable_yaw[\w.]*))", re.M
-)
+    r"^(?:from\s+(cable_yaw[\w.]*)\s+import\s+(?:\(([^)]*)\)|([\w \t,]+))|import\s+(cable_yaw[\w.]*))", re.M
+)  # the names of a plain ``from ... import`` end with its line (else the next import is swallowed)
 
 
 def _module_file(name: str) -> Path | None:
@@ -75,10 +75,13 @@ def _imported_files(text: str) -> set[Path]:
     is its submodule if there is one, else the package's ``__init__``)."""
     out = set()
     for m in _IMPORT.finditer(text):
-        if m.group(3):
-            out.add(_module_file(m.group(3)))
+        if m.group(4):
+            out.add(_module_file(m.group(4)))
             continue
-        for name in m.group(2).split(","):
+        names = m.group(3) if m.group(2) is None else re.sub(r"#[^\n]*", "", m.group(2))
+        for name in names.split(","):
+            if not name.strip():
+                continue
             name = name.split(" as ")[0].strip()
             out.add(_module_file(f"{m.group(1)}.{name}") or _module_file(m.group(1)))
     return out - {None}

@@ -124,7 +124,7 @@ def test_kernel_sources_cover_every_compiled_module_and_what_it_imports():
 def test_the_hash_holds_the_generated_dispatch_and_not_the_caches():
     """The generated controller dispatch (control/dispatch.py) is part of the kernel hash; files
     under __pycache__ (where that dispatch may be written) are not sources."""
-    from cable_yaw.control.dispatch import dispatch_source
+    from cable_yaw.registry import dispatch_source
 
     sources = _jit.kernel_sources()
     assert not [f for f in sources if "__pycache__" in f.parts]
@@ -159,3 +159,17 @@ def test_constant_int_arguments_compile_one_plain_specialisation():
     assert caller(np.array([1.0, 2.0, 3.0]), (4.0, 5)) == 1.0 + 3.0 + 5.0 + 4.0 + 5.0
     assert [tuple(s.args) for s in pick.nopython_signatures] == [(types.float64[::1], types.int64)]
     assert {s.args[1] for s in field.nopython_signatures} == {types.literal(0), types.literal(1)}
+
+
+def test_consecutive_and_parenthesised_imports_are_all_followed():
+    """Each line of a block of ``from cable_yaw... import`` lines feeds the hash (a plain name list
+    ends with its line; a parenthesised one may span lines and hold comments)."""
+    text = (
+        "from cable_yaw._jit import jit\n"
+        "from cable_yaw.control.dispatch import load_dispatch\n"
+        "from cable_yaw.geometry import (  # the math\n    add,\n    sub,  # two\n)\n"
+        "from cable_yaw.plant.state import quad_base\n"
+        "import cable_yaw.registry\n"
+    )
+    names = {f.relative_to(PACKAGE).as_posix() for f in _jit._imported_files(text)}
+    assert names == {"_jit.py", "control/dispatch.py", "geometry.py", "plant/state.py", "registry.py"}
