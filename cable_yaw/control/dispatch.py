@@ -4,8 +4,8 @@ numba compiles every call statically, so the choice of controller at run time (`
 a kernel id) has to be source code with one branch per controller. That source is generated
 here: every registered controller (a module of ``control/`` that declares ``CONTROLLER``,
 :data:`cable_yaw.registry.CONTROLLERS`) whose module defines the kernel
-:data:`~cable_yaw.registry.KERNEL` at module level gets one branch, in the order of the ids. Adding a controller is therefore its module and
-its yaml, nothing else (docs/EXTENDING.md).
+:data:`~cable_yaw.registry.KERNEL` at module level gets one branch, in the order of the ids.
+Adding a controller is therefore its module and its yaml, nothing else (docs/EXTENDING.md).
 
 The kernel contract, per quadrotor ``i``::
 
