@@ -40,6 +40,7 @@ HeadingMode = R.HEADING_MODES.enum
 ViewpointFrom = R.VIEWPOINT_FROM.enum
 LogForm = R.LOG_FORMS.enum
 LogDtype = R.LOG_DTYPES.enum
+InertiaScaling = R.INERTIA_SCALING.enum
 
 PLANT_MODELS = R.PLANT_MODELS.names
 INTEGRATORS = R.INTEGRATORS.names
@@ -311,6 +312,46 @@ class DisturbanceConfig:
     sign_quad_moment: Any = field(default_factory=lambda: [1.0, 1.0, 1.0])
 
 
+# A draw spec (cable_yaw/distributions.py, docs/MODEL.md "Model mismatch"): a mapping
+# {dist: fixed | normal | uniform | truncnormal | lognormal, mode: relative | absolute,
+#  value (fixed) | mean, std (normal, lognormal) | low, high (uniform) | mean, std, low, high
+#  (truncnormal)}; None: no offset (the base value itself).
+
+
+@dataclass
+class MismatchConfig:
+    """The controller's model of the plant (issue 12, effect 3): each field None (the plant's
+    value) or a draw spec (above). Relative draws scale the plant's value, absolute ones add to
+    it (in the field's unit). Per-quadrotor fields draw one value per quadrotor."""
+
+    seed: int = 0  # >= 0; each field draws from its own stream of this seed
+    inertia_scaling: InertiaScaling = (
+        InertiaScaling.together
+    )  # "together" | "independent" (principal moments)
+    payload_mass: Any = None  # m0, kg
+    payload_inertia: Any = None  # J0: relative only
+    quad_mass: Any = None  # m_i, kg, one draw per quadrotor
+    quad_inertia: Any = None  # J_i: relative only, one draw per quadrotor
+    attachment_points: Any = None  # rho_i: absolute only (m), one draw per component
+    cable_length: Any = None  # l0, m
+    cable_stiffness: Any = None  # k, N/m
+    cable_damping: Any = None  # c, N s/m
+    torque_coefficient: Any = None  # c_tau, m (the allocation's M3 column)
+    rotor_time_constant: Any = None  # tau_m, s
+
+
+@dataclass
+class ActuatorsConfig:
+    """The true rotors differ from what the allocation assumes (issue 12, effect 6): per-rotor
+    draws (one per rotor, n x 4) of the thrust coefficient and the time constant, and thrust
+    noise. The thrust coefficient is relative to the allocation's (the controller commands N)."""
+
+    seed: int = 0  # >= 0
+    thrust_coefficient: Any = None  # draw spec, relative only: produced thrust = (1 + x) x lagged command
+    time_constant: Any = None  # draw spec on plant.rotor_time_constant (s), per rotor
+    thrust_noise_std: float = 0.0  # N: std of the white thrust noise per rotor, held over each plant step
+
+
 @dataclass
 class DivergenceConfig:
     """A run stops as diverged when any of these is exceeded (§4.3 guard and issue 3)."""
@@ -351,6 +392,8 @@ class RunConfig:
     traj: TrajectoryBaseConfig = field(default_factory=TrajectoryConfig)  # a TRAJECTORY_SCHEMAS class
     heading: HeadingConfig = field(default_factory=HeadingConfig)
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
+    mismatch: MismatchConfig = field(default_factory=MismatchConfig)
+    actuators: ActuatorsConfig = field(default_factory=ActuatorsConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
 

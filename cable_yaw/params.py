@@ -54,6 +54,10 @@ class PlantParams(NamedTuple):
     c_tau: float
     tau_m: float
     f_max: float
+    # the true rotors (plant.actuator_errors; issue 12): read only when rotor_errors is set
+    rotor_errors: bool  # False: every rotor is the nominal one (tau_m, unit thrust gain)
+    rotor_gain: np.ndarray  # (n, 4): produced / allocated thrust (thrust-coefficient ratio)
+    rotor_tau: np.ndarray  # (n, 4), s: each rotor's time constant (60)
 
 
 class StepParams(NamedTuple):
@@ -136,8 +140,9 @@ def _n_quadrotors(value: Any) -> int | None:
     return int(value)
 
 
-def _attachment_points(value: Any, n_quadrotors: Any = None) -> np.ndarray:
-    field = "plant.attachment_points"
+def _attachment_points(
+    value: Any, n_quadrotors: Any = None, field: str = "plant.attachment_points"
+) -> np.ndarray:
     n = _n_quadrotors(n_quadrotors)
     if value is None:
         return default_attachment_points(4 if n is None else n)
@@ -176,6 +181,7 @@ def make_plant_params(cfg: PlantConfig | None = None) -> PlantParams:
     if not isinstance(cfg.cable_unilateral, bool | np.bool_):
         _fail("plant.cable_unilateral", cfg.cable_unilateral, "must be true or false")
     mq = _positive("plant.quad_mass", cfg.quad_mass, "kg")
+    tau_m = _positive("plant.rotor_time_constant", cfg.rotor_time_constant, "s")
     return PlantParams(
         n=n,
         model=_choice("plant.model", cfg.model, PLANT_MODELS),
@@ -193,9 +199,38 @@ def make_plant_params(cfg: PlantConfig | None = None) -> PlantParams:
         g=_positive("plant.gravity", cfg.gravity, "m/s^2", allow_zero=True),
         lever=_positive("plant.arm_length", cfg.arm_length, "m") / math.sqrt(2.0),
         c_tau=_positive("plant.torque_coefficient", cfg.torque_coefficient, "m"),
-        tau_m=_positive("plant.rotor_time_constant", cfg.rotor_time_constant, "s"),
+        tau_m=tau_m,
         f_max=_positive("plant.rotor_thrust_max", cfg.rotor_thrust_max, "N"),
+        rotor_errors=False,
+        rotor_gain=np.ones((n, 4)),
+        rotor_tau=np.full((n, 4), tau_m),
     )
+
+
+def with_model(P: PlantParams, field: str, **values: Any) -> PlantParams:
+    """``P`` with physical values replaced and everything derived from them recomputed: the
+    builder of the controller's model (cable_yaw.model_mismatch). ``values``: any of m0 (kg),
+    J0 (3, 3), m (n,), J (n, 3, 3) (kg m^2, body frames), rho (n, 3) (m, payload body), l0, k,
+    c, c_tau, tau_m. Inertias must be symmetric positive definite (the triangle inequality of a
+    rigid body is not required of a model), the attachment points not collinear; ``field``
+    names the config group in the error."""
+    allowed = {"m0", "J0", "m", "J", "rho", "l0", "k", "c", "c_tau", "tau_m"}
+    bad = set(values) - allowed
+    if bad:
+        raise ParameterError(f"with_model: {sorted(bad)} are not model values; allowed: {sorted(allowed)}")
+    out = dict(values)
+    for name, key in (("J0", "payload_inertia"), ("J", "quad_inertia")):
+        if name in values:
+            a = np.asarray(values[name], dtype=float)
+            if not np.all(np.linalg.eigvalsh(a) > 0):
+                _fail(f"{field}.{key}", a.tolist(), "must stay positive definite")
+            if name == "J0":
+                out["J0"], out["J0inv"] = _flat(a), _flat(np.linalg.inv(a))
+            else:
+                out["J"], out["Jinv"] = a, np.linalg.inv(a)
+    if "rho" in values:
+        out["rho"] = _attachment_points(np.asarray(values["rho"]).tolist(), P.n, f"{field}.attachment_points")
+    return P._replace(**out)
 
 
 def make_step_params(cfg: IntegratorConfig | None = None) -> StepParams:

@@ -77,6 +77,10 @@ class Registry:
         """The kernel id of a registered name (for module-level kernel constants)."""
         return self._options[name].id
 
+    def by_id(self, id: int) -> Option:
+        """The option of a kernel id."""
+        return next(o for o in self._options.values() if o.id == id)
+
     def get(self, value: Any, field: str | None = None) -> Option:
         """The option selected by ``value`` (a name or a member of :meth:`enum`); anything else
         raises :class:`ParameterError` naming the field and the allowed names."""
@@ -229,6 +233,26 @@ VIEWPOINT_FROM = registry(
     "heading.viewpoint_from", "ViewpointFrom",
     ("actual", 0, "the actual quadrotor position (Q20 reading)"),
     ("desired", 1, "the desired quadrotor position"),
+)  # fmt: skip
+
+# ---- robustness: the controller's model and the true rotors (issue 12; cable_yaw/distributions.py)
+DISTRIBUTIONS = registry(
+    "mismatch.*.dist", "Distribution",
+    ("fixed", 0, "a fixed offset: value"),
+    ("normal", 1, "normal(mean, std); mean - 4 std must stay inside the allowed range"),
+    ("uniform", 2, "uniform on [low, high]"),
+    ("truncnormal", 3, "normal(mean, std) truncated to [low, high]"),
+    ("lognormal", 4, "relative only: the factor exp(normal(mean, std)) (always positive)"),
+)  # fmt: skip
+OFFSET_MODES = registry(
+    "mismatch.*.mode", "OffsetMode",
+    ("relative", 0, "value = base (1 + x) (lognormal: base exp(x))"),
+    ("absolute", 1, "value = base + x, in the parameter's own unit"),
+)  # fmt: skip
+INERTIA_SCALING = registry(
+    "mismatch.inertia_scaling", "InertiaScaling",
+    ("together", 0, "one relative draw scales all principal moments of an inertia (shape kept)"),
+    ("independent", 1, "each principal moment drawn on its own (principal axes kept)"),
 )  # fmt: skip
 
 # ---- run log (sim.log, sim.log_dtype): what run.h5 holds; no kernel sees these ----------------

@@ -204,6 +204,10 @@ OPTIONAL_ROOT_ATTRIBUTES: tuple[AttrSpec, ...] = (
     AttrSpec("sample_hz", "float", "Hz", "samples per second of the stored datasets"),
     AttrSpec("metrics", "json_dict", "",
              "summary or float32 logs: the run's metrics (JSON), from the float64 samples at sim.log_hz"),
+    AttrSpec("controller_model", "json_dict", "SI",
+             "runs with a model mismatch: the controller's model values (JSON; docs/MODEL.md)"),
+    AttrSpec("actuators", "json_dict", "SI",
+             "runs with actuator errors: per-rotor thrust gains, time constants (s), noise std (N)"),
 )  # fmt: skip
 ALL_ROOT_ATTRIBUTES = (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES)
 ROOT_ATTRIBUTES_BY_NAME: dict[str, AttrSpec] = {a.name: a for a in ALL_ROOT_ATTRIBUTES}

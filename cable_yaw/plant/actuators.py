@@ -43,6 +43,25 @@ def rotor_wrench(f1, f2, f3, f4, lever, c_tau):
 
 
 @jit(inline="always")
+def produced_thrusts(y, r, fcmd, i):
+    """The four thrusts (N) quad i's rotors produce: the rotor states y[r:r+4] of (60), plus the
+    thrust noise held over the step in ``fcmd[i, 4:8]`` when ``fcmd`` carries it (n, 8)
+    (:mod:`cable_yaw.plant.actuator_errors`; an (n, 4) ``fcmd`` has none)."""
+    if fcmd.shape[1] > 4:
+        return (y[r] + fcmd[i, 4], y[r + 1] + fcmd[i, 5], y[r + 2] + fcmd[i, 6], y[r + 3] + fcmd[i, 7])
+    return (y[r], y[r + 1], y[r + 2], y[r + 3])
+
+
+@jit(inline="always")
+def rotor_rate(y, r, fcmd, i, j, P):
+    """(60) f' = (g f_cmd - f) / tau of rotor j of quad i (N/s): the nominal rotor (g = 1,
+    tau = tau_m) unless ``P.rotor_errors``, then its own thrust gain and time constant."""
+    if P.rotor_errors:
+        return (P.rotor_gain[i, j] * fcmd[i, j] - y[r + j]) / P.rotor_tau[i, j]
+    return (fcmd[i, j] - y[r + j]) / P.tau_m
+
+
+@jit(inline="always")
 def unmix(f, M, lever, c_tau, j):
     """Rotor j's thrust from the inverse of (23) (unsaturated), N."""
     return 0.25 * (f + (_S1[j] * M[0] + _S2[j] * M[1]) / lever + _S3[j] * M[2] / c_tau)

@@ -25,6 +25,7 @@ from cable_yaw.control.attitude import attitude_update
 from cable_yaw.control.cooperative import cooperative_update
 from cable_yaw.geometry import add, cross, matvec, row3, scale, sub
 from cable_yaw.io.runlog import SCHEMA_BY_PATH
+from cable_yaw.plant.actuator_errors import with_thrust_noise
 from cable_yaw.plant.actuators import rotor_wrench
 from cable_yaw.plant.state import (
     QUAD_R,
@@ -193,8 +194,10 @@ def _diverged(y, P, lim, payload_error):
 class RunModel(NamedTuple):
     """The constant parameters of a run, one bundle for the loop: plant ``P``, integrator ``S``,
     controller ``C``, reference table ``ref`` (:class:`~cable_yaw.reference.ReferenceTable`),
-    heading ``HP``, disturbances ``DP``, divergence ``lim`` and the log period ``log_every``
-    (plant steps per sample)."""
+    heading ``HP``, disturbances ``DP``, divergence ``lim``, the log period ``log_every``
+    (plant steps per sample), the controller's model ``PC`` (the bundle the cooperative and
+    attitude layers read; ``P`` itself without mismatch, cable_yaw.model_mismatch) and the thrust
+    noise ``AN`` (n_steps, n, 4) N (empty without, plant.actuator_errors)."""
 
     P: object
     S: object
@@ -204,18 +207,21 @@ class RunModel(NamedTuple):
     DP: object
     lim: DivergenceLimits
     log_every: int
+    PC: object
+    AN: np.ndarray
 
 
 class RunData(NamedTuple):
     """The mutable state of a run, written in place by the loop: plant state ``y`` (18 + 24n,),
-    controller state ``CS``, integrator workspace ``ws``, held disturbances ``dist`` (n + 1, 6)
-    and the log buffers ``LB``."""
+    controller state ``CS``, integrator workspace ``ws``, held disturbances ``dist`` (n + 1, 6),
+    the log buffers ``LB`` and the held rotor inputs with thrust noise ``fcmd`` (n, 8)."""
 
     y: np.ndarray
     CS: object
     ws: object
     dist: np.ndarray
     LB: LogBuffers
+    fcmd: np.ndarray
 
 
 @jit
@@ -223,19 +229,22 @@ def run_chunk(s_begin, s_end, n_log, M, D):
     """Advance the closed loop of :class:`RunModel` ``M`` on :class:`RunData` ``D`` over plant
     steps [s_begin, s_end), ``n_log`` samples logged before. Returns (next step, samples logged
     so far, status RUNNING or DIVERGED, reason code)."""
-    P, C, y, CS, LB = M.P, M.C, D.y, D.CS, D.LB
+    P, PC, C, y, CS, LB = M.P, M.PC, M.C, D.y, D.CS, D.LB
     h = M.S.h
     for s in range(s_begin, s_end):
         tau = s * h
         disturbance(tau, M.DP, P.n, D.dist)
         if s % C.coop_every == 0:
-            cooperative_update(tau, y, P, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
+            cooperative_update(tau, y, PC, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
         if s % C.att_every == 0:
-            attitude_update(y, P, C, CS)
+            attitude_update(y, PC, C, CS)
         logging = s % M.log_every == 0 and n_log < LB.tau.shape[0]
         if logging:
             _log_sample(n_log, tau, y, P, CS, D.dist, LB)
-        step(y, M.S, P, CS.rotor_cmd, D.dist, D.ws)
+        fcmd = CS.rotor_cmd
+        if M.AN.shape[0] > 0:  # thrust noise (plant.actuator_errors)
+            fcmd = with_thrust_noise(CS.rotor_cmd, M.AN, s, D.fcmd)
+        step(y, M.S, P, fcmd, D.dist, D.ws)
         if logging:
             for i in range(P.n):
                 LB.T[n_log, i] = D.ws.tension[i]

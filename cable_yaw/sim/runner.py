@@ -46,7 +46,9 @@ from cable_yaw.io.runlog import (
     write_run,
     yaml_dump,
 )
+from cable_yaw.model_mismatch import make_controller_model
 from cable_yaw.params import PlantParams, StepParams, make_plant_params, make_step_params
+from cable_yaw.plant.actuator_errors import make_actuator_errors, noise_table
 from cable_yaw.plant.state import hover_state
 from cable_yaw.scenario.disturbance import make_disturbance_params
 from cable_yaw.scenario.heading import make_heading_params
@@ -88,6 +90,9 @@ class Prepared:
     log_form: int = 0  # registry.LOG_FORMS id (sim.log)
     log_dtype: int = 0  # registry.LOG_DTYPES id (sim.log_dtype)
     summary_every: int = 1  # full-rate samples per summary sample (sim.log_hz / sim.summary_hz)
+    PC: PlantParams | None = None  # the controller's model (None: P; cable_yaw.model_mismatch)
+    thrust_noise: tuple[float, int] = (0.0, 0)  # (std N, seed) of the thrust noise (plant.actuator_errors)
+    effect_attrs: dict = field(default_factory=dict)  # optional root attributes of the effects
 
 
 @dataclass
@@ -108,8 +113,10 @@ class RunResult:
 def prepare(cfg: RunConfig) -> Prepared:
     """Validate the whole config and build the parameter tuples (raises ParameterError)."""
     P = make_plant_params(cfg.plant)
+    PC, model_record = make_controller_model(cfg.mismatch, P)  # what the controller believes
+    P, noise_std, noise_seed, rotor_record = make_actuator_errors(cfg.actuators, P)  # the true rotors
     S = make_step_params(cfg.sim.integrator)
-    C = make_control_params(cfg.controller, cfg.gains, cfg.sim, P, S.h)
+    C = make_control_params(cfg.controller, cfg.gains, cfg.sim, PC, S.h)
     TP = make_trajectory(cfg.traj)
     HP = make_heading_params(cfg.heading, P.n)
     DP = make_disturbance_params(cfg.disturbance)
@@ -145,9 +152,10 @@ def prepare(cfg: RunConfig) -> Prepared:
     n_steps = int(round((TP.tau0 + t_end) / S.h))
     check_table_size(n_steps, C.coop_every, cfg.sim.t_end, cfg.sim.cooperative_hz)
     log_form, log_dtype, summary_every = _log_choices(cfg)
+    effect_attrs = {k: v for k, v in (("controller_model", model_record), ("actuators", rotor_record)) if v}
     return Prepared(
         cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window,
-        log_form, log_dtype, summary_every,
+        log_form, log_dtype, summary_every, None if PC is P else PC, (noise_std, noise_seed), effect_attrs,
     )  # fmt: skip
 
 
@@ -199,10 +207,14 @@ def simulate(
     section there, so that a Ctrl-C from then on cannot lose what was simulated)."""
     P, S = pp.P, pp.S
     ref = build_reference_table(pp.TP, S.h, pp.C.coop_every, pp.n_steps)
-    M = RunModel(P, S, pp.C, ref, pp.HP, pp.DP, pp.limits, pp.log_every)
+    AN = noise_table(*pp.thrust_noise, pp.n_steps, P.n)
+    M = RunModel(P, S, pp.C, ref, pp.HP, pp.DP, pp.limits, pp.log_every, P if pp.PC is None else pp.PC, AN)
     n_log_max = -(-pp.n_steps // pp.log_every)  # samples at the steps s % log_every == 0, s < n_steps
     LB = make_log_buffers(n_log_max, P.n)
-    D = RunData(initial_state(pp), make_ctrl_state(P.n), make_workspace(P.n), np.zeros((P.n + 1, 6)), LB)
+    D = RunData(
+        initial_state(pp), make_ctrl_state(P.n), make_workspace(P.n), np.zeros((P.n + 1, 6)), LB,
+        np.zeros((P.n, 8)),
+    )  # fmt: skip
     chunk = max(1, int(round(CHUNK_SECONDS / S.h)))
     s, n_log, status, reason = 0, 0, 0, 0
     interrupted = False
@@ -285,6 +297,7 @@ def root_attributes(result: RunResult, overrides: list[str], cfg_yaml: str) -> d
         "log_form": log_form_name(result.prepared),
         "log_dtype": log_dtype_name(result.prepared),
         "sample_hz": float(result.prepared.cfg.sim.log_hz) / result.prepared.summary_every,
+        **result.prepared.effect_attrs,  # controller_model, actuators (docs/RUNLOG.md)
     }
 
 

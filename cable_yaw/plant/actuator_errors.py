@@ -1,0 +1,78 @@
+"""The true rotors (issue 12, effect 6; docs/MODEL.md "Actuator errors").
+
+The allocation (M1) assumes four identical rotors of time constant tau_m whose thrust is the
+command. The true rotor j of quad i has its own thrust gain g_ij (the ratio of its thrust
+coefficient to the one the allocation uses: the controller commands thrust in N, so a wrong
+thrust coefficient is a thrust gain) and time constant tau_ij, and its thrust carries noise:
+
+    f_ij' = (g_ij f_cmd,ij - f_ij) / tau_ij           (60) per rotor, the lag acting on omega^2
+    produced thrust = f_ij + w_ij                       w_ij ~ N(0, sigma^2), white
+
+w is drawn once per plant step of length h and held over it (zero-order hold): a band-limited
+white noise of variance sigma^2 N^2, one-sided PSD 2 sigma^2 h N^2/Hz up to 1 / (2 h). It acts
+on the force and moment of (22), (23) but not on the rotor state (60), so the logged
+``quadrotors/rotor_thrust`` (and the thrust and moment computed from it) are the noise-free
+rotor thrusts. The draws: :mod:`cable_yaw.distributions` (``actuators.thrust_coefficient``
+relative only; ``actuators.time_constant`` relative or absolute on ``plant.rotor_time_constant``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from cable_yaw import distributions as dd
+from cable_yaw._jit import jit
+from cable_yaw.config import ActuatorsConfig
+from cable_yaw.params import PlantParams
+from cable_yaw.validate import positive
+
+KEY_GAIN, KEY_TAU, KEY_NOISE = 0, 1, 2  # streams of actuators.seed
+
+
+def make_actuator_errors(
+    cfg: ActuatorsConfig, P: PlantParams
+) -> tuple[PlantParams, float, int, dict[str, Any] | None]:
+    """(the plant with its true rotors, noise std sigma (N), seed, the record for the log or
+    None when every rotor is nominal and noise-free; then the plant is ``P`` itself).
+
+    Raises ParameterError (one line)."""
+    seed = dd.seed_value("actuators.seed", cfg.seed)
+    sigma = positive("actuators.thrust_noise_std", cfg.thrust_noise_std, "N", allow_zero=True)
+    gain = dd.parse("actuators.thrust_coefficient", cfg.thrust_coefficient, (dd.RELATIVE,), None)
+    tau = dd.parse("actuators.time_constant", cfg.time_constant, (dd.RELATIVE, dd.ABSOLUTE), -P.tau_m)
+    if gain is None and tau is None and sigma == 0.0:
+        return P, 0.0, seed, None
+    shape = (P.n, 4)
+    if gain is not None or tau is not None:
+        P = P._replace(
+            rotor_errors=True,
+            rotor_gain=dd.realise("actuators.thrust_coefficient", gain, 1.0, shape, seed, KEY_GAIN),
+            rotor_tau=dd.realise("actuators.time_constant", tau, P.tau_m, shape, seed, KEY_TAU),
+        )
+    record = {
+        "seed": seed,
+        "thrust_gain": np.asarray(P.rotor_gain).tolist(),
+        "time_constant": np.asarray(P.rotor_tau).tolist(),
+        "thrust_noise_std": sigma,
+    }
+    return P, sigma, seed, record
+
+
+def noise_table(sigma: float, seed: int, n_steps: int, n: int) -> np.ndarray:
+    """The thrust noise w (n_steps, n, 4), N, one row per plant step (empty for sigma = 0)."""
+    if sigma == 0.0:
+        return np.zeros((0, n, 4))
+    return sigma * dd.stream(seed, KEY_NOISE).standard_normal((n_steps, n, 4))
+
+
+@jit
+def with_thrust_noise(cmd, noise, s, out):
+    """``out`` (n, 8) <- [cmd (n, 4) | the noise of plant step s (n, 4)]; returns ``out`` (the
+    held inputs of the plant step, see plant.actuators.produced_thrusts)."""
+    for i in range(cmd.shape[0]):
+        for j in range(4):
+            out[i, j] = cmd[i, j]
+            out[i, 4 + j] = noise[s, i, j]
+    return out
