@@ -154,11 +154,12 @@ def realise(field: str, s: Spec | None, base: Any, shape: tuple[int, ...], seed:
     if s is None:
         return np.array(base)
     v = apply(s, base, draw(s, stream(seed, key), shape))
-    if strict is not None and (np.any(v <= 0) if strict else np.any(v < 0)):
-        bad = float(v[v <= 0][0] if strict else v[v < 0][0])
+    out = (v <= 0) if strict else (v < 0)
+    if strict is not None and np.any(out):
+        rule = "> 0" if strict else ">= 0"
         fail(
             field,
-            bad,
-            f"drawn with seed {seed}: must be {'> 0' if strict else '>= 0'} (another seed, or a bounded spec)",
+            float(v[out][0]),
+            f"drawn with seed {seed}: must be {rule} (another seed, or a bounded spec)",
         )
     return v

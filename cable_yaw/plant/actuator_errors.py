@@ -45,12 +45,12 @@ def make_actuator_errors(
     if gain is None and tau is None and sigma == 0.0:
         return P, 0.0, seed, None
     shape = (P.n, 4)
-    if gain is not None or tau is not None:
-        P = P._replace(
-            rotor_errors=True,
-            rotor_gain=dd.realise("actuators.thrust_coefficient", gain, 1.0, shape, seed, KEY_GAIN),
-            rotor_tau=dd.realise("actuators.time_constant", tau, P.tau_m, shape, seed, KEY_TAU),
-        )
+    g = dd.realise("actuators.thrust_coefficient", gain, 1.0, shape, seed, KEY_GAIN)
+    t = dd.realise("actuators.time_constant", tau, P.tau_m, shape, seed, KEY_TAU)
+    # rotors equal to the nominal ones keep the nominal kernel path (its compiled arithmetic, so
+    # zero errors are bit-identical to no errors; the per-rotor path rounds x / tau differently)
+    if np.any(g != 1.0) or np.any(t != P.tau_m):
+        P = P._replace(rotor_errors=True, rotor_gain=g, rotor_tau=t)
     record = {
         "seed": seed,
         "thrust_gain": np.asarray(P.rotor_gain).tolist(),
