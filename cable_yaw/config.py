@@ -312,7 +312,7 @@ class DisturbanceConfig:
     sign_quad_moment: Any = field(default_factory=lambda: [1.0, 1.0, 1.0])
 
 
-# A draw spec (cable_yaw/distributions.py, docs/MODEL.md "Model mismatch"): a mapping
+# A draw spec (cable_yaw/distributions.py, docs/MODEL.md §17.1): a mapping
 # {dist: fixed | normal | uniform | truncnormal | lognormal, mode: relative | absolute,
 #  value (fixed) | mean, std (normal, lognormal) | low, high (uniform) | mean, std, low, high
 #  (truncnormal)}; None: no offset (the base value itself).

@@ -1,7 +1,7 @@
 """Draw specs: fixed offsets and seeded random draws of a positive (or free) parameter (issue 12).
 
-A spec is a mapping ``{dist, mode, value | mean, std | low, high}`` (docs/MODEL.md, "Model
-mismatch"). ``dist`` (registry.DISTRIBUTIONS) gives the raw draw x; ``mode`` (registry.OFFSET_MODES)
+A spec is a mapping ``{dist, mode, value | mean, std | low, high}`` (docs/MODEL.md §17.1).
+``dist`` (registry.DISTRIBUTIONS) gives the raw draw x; ``mode`` (registry.OFFSET_MODES)
 how it acts on the base value b: ``relative`` b (1 + x) (``lognormal``: b exp(x)), ``absolute``
 b + x. :func:`parse` validates a spec against the parameter's allowed range *before* anything is
 drawn, by the rule: every value the distribution can give must keep the result inside the range;

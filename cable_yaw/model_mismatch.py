@@ -1,4 +1,4 @@
-"""The controller's model of the plant (issue 12, effect 3; docs/MODEL.md "Model mismatch").
+"""The controller's model of the plant (issue 12, effect 3; docs/MODEL.md §17.1).
 
 :func:`make_controller_model` turns a :class:`~cable_yaw.config.MismatchConfig` and the plant's
 :class:`~cable_yaw.params.PlantParams` into the bundle the cooperative and attitude layers read

@@ -236,19 +236,22 @@ VIEWPOINT_FROM = registry(
 )  # fmt: skip
 
 # ---- robustness: the controller's model and the true rotors (issue 12; cable_yaw/distributions.py)
-DISTRIBUTIONS = registry(
-    "mismatch.*.dist", "Distribution",
+# the keys of a draw spec mapping (not schema fields, so not in ALL: validated by distributions.parse)
+DISTRIBUTIONS = Registry("mismatch.*.dist", "Distribution")
+for _o in (
     ("fixed", 0, "a fixed offset: value"),
     ("normal", 1, "normal(mean, std); mean - 4 std must stay inside the allowed range"),
     ("uniform", 2, "uniform on [low, high]"),
     ("truncnormal", 3, "normal(mean, std) truncated to [low, high]"),
     ("lognormal", 4, "relative only: the factor exp(normal(mean, std)) (always positive)"),
-)  # fmt: skip
-OFFSET_MODES = registry(
-    "mismatch.*.mode", "OffsetMode",
+):
+    DISTRIBUTIONS.register(*_o)
+OFFSET_MODES = Registry("mismatch.*.mode", "OffsetMode")
+for _o in (
     ("relative", 0, "value = base (1 + x) (lognormal: base exp(x))"),
     ("absolute", 1, "value = base + x, in the parameter's own unit"),
-)  # fmt: skip
+):
+    OFFSET_MODES.register(*_o)
 INERTIA_SCALING = registry(
     "mismatch.inertia_scaling", "InertiaScaling",
     ("together", 0, "one relative draw scales all principal moments of an inertia (shape kept)"),

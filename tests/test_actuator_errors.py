@@ -21,7 +21,14 @@ from cable_yaw import distributions as dd
 from cable_yaw import load_run
 from cable_yaw.config import ActuatorsConfig
 from cable_yaw.params import ParameterError, make_plant_params, make_step_params
-from cable_yaw.plant.actuator_errors import KEY_GAIN, KEY_TAU, make_actuator_errors, noise_table
+from cable_yaw.plant.actuator_errors import (
+    KEY_GAIN,
+    KEY_TAU,
+    add_thrust_noise,
+    make_actuator_errors,
+    noise_table,
+    remove_thrust_noise,
+)
 from cable_yaw.plant.dynamics import rhs
 from cable_yaw.plant.state import hover_rotor_thrusts, hover_state, rotor_base, state_size
 from cable_yaw.sim.integrator import make_workspace, step
@@ -86,22 +93,35 @@ def test_thrust_gain_scales_the_produced_thrust():
     np.testing.assert_allclose(np.array(hist), exact, rtol=0, atol=1e-6)  # RK4: (h/tau)^5/120 per step
 
 
+@pytest.mark.parametrize("errors", [False, True])
 @pytest.mark.parametrize("model", ["elastic_exact", "paper_rigid_coupled"])
-def test_thrust_noise_acts_on_the_thrust_not_the_rotor_state(rng, model):
-    """rhs with the noise w in fcmd[:, 4:] = rhs with the rotor thrusts shifted by w, except the
-    rotor derivatives, which are those without noise: bit for bit."""
-    P = make_plant_params(cable_yaw.PlantConfig(model=model))
-    rs = rotor_slots(P.n)
+def test_thrust_noise_acts_on_the_thrust_not_the_rotor_state(rng, model, errors):
+    """Over a step with the noise w the plant sees the produced thrusts f + w (every non-rotor
+    derivative is the plant's at rotor thrusts f + w, bit for bit) while the rotor law (60) is
+    the noise-free one, (g c - f) / tau (to round-off: (c + w/g) - (f + w)); after the step the
+    rotor states carry no noise (the noise-free step's to round-off), the body rates do."""
+    P0, P1 = errored_plant(model=model)
+    P = P1 if errors else P0
+    S, rs = make_step_params(), rotor_slots(P.n)
+    other = np.setdiff1d(np.arange(state_size(P.n)), rs)
     for _ in range(10):
         y = random_state(rng, P, rotor_thrust=2.0)
-        c, w = rng.uniform(0, 4, (P.n, 4)), rng.normal(0, 0.3, (P.n, 4))
-        noisy = _rhs(y, P, np.hstack([c, w]))
+        c, w = rng.uniform(0, 4, (P.n, 4)), rng.normal(0, 0.3, (1, P.n, 4))
+        y1 = y.copy()
+        fc = add_thrust_noise(y1, P, c, w, 0, np.zeros((P.n, 4)))
         shifted = y.copy()
-        shifted[rs] += w.ravel()
-        other = np.setdiff1d(np.arange(state_size(P.n)), rs)
+        shifted[rs] += w[0].ravel()
+        assert np.array_equal(y1, shifted)
+        noisy = _rhs(y1, P, fc)
         assert np.array_equal(noisy[other], _rhs(shifted, P, c)[other])
-        assert np.array_equal(noisy[rs], _rhs(y, P, c)[rs])
-        assert not np.array_equal(noisy[other], _rhs(y, P, c)[other])
+        np.testing.assert_allclose(noisy[rs], _rhs(y, P, c)[rs], rtol=1e-12, atol=1e-12)
+        assert not np.allclose(noisy[other], _rhs(y, P, c)[other])
+        y0 = y.copy()
+        step(y0, S, P, c, np.zeros((P.n + 1, 6)), make_workspace(P.n))
+        step(y1, S, P, fc, np.zeros((P.n + 1, 6)), make_workspace(P.n))
+        remove_thrust_noise(y1, P, w, 0)
+        np.testing.assert_allclose(y1[rs], y0[rs], rtol=0, atol=1e-13)
+        assert not np.allclose(y1[other], y0[other])
 
 
 def test_noise_has_the_configured_mean_variance_and_is_white():

@@ -44,6 +44,8 @@ KERNEL_VALUE = {
     "heading.viewpoint_from": lambda pp: pp.HP.viewpoint_from,
     "sim.log": lambda pp: pp.log_form,  # no kernel: what the runner writes
     "sim.log_dtype": lambda pp: pp.log_dtype,
+    # no kernel: how the controller's model is drawn (cable_yaw.model_mismatch), validated there
+    "mismatch.inertia_scaling": lambda pp: R.INERTIA_SCALING.get(pp.cfg.mismatch.inertia_scaling).id,
 }
 OPTIONS = [(reg, opt) for reg in R.ALL.values() for opt in reg]
 

@@ -92,7 +92,10 @@ def test_schema_is_the_contract():
     assert {s.path: (s.shape, s.units, s.frame) for s in SCHEMA} == CONTRACT
     assert len(SCHEMA) == len(CONTRACT)  # no duplicates
     assert sorted(a.name for a in ROOT_ATTRIBUTES) == sorted(ROOT_CONTRACT)
-    assert [a.name for a in OPTIONAL_ROOT_ATTRIBUTES] == ["log_form", "log_dtype", "sample_hz", "metrics"]
+    assert [a.name for a in OPTIONAL_ROOT_ATTRIBUTES] == [
+        "log_form", "log_dtype", "sample_hz", "metrics",
+        "controller_model", "actuators",  # robustness effects (issue 12), absent from a default log
+    ]  # fmt: skip
     assert all(s.frame in ("inertial", "body", "none") and s.description for s in SCHEMA)
 
 

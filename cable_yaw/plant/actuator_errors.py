@@ -1,4 +1,4 @@
-"""The true rotors (issue 12, effect 6; docs/MODEL.md "Actuator errors").
+"""The true rotors (issue 12, effect 6; docs/MODEL.md §17.2).
 
 The allocation (M1) assumes four identical rotors of time constant tau_m whose thrust is the
 command. The true rotor j of quad i has its own thrust gain g_ij (the ratio of its thrust
@@ -12,8 +12,10 @@ w is drawn once per plant step of length h and held over it (zero-order hold): a
 white noise of variance sigma^2 N^2, one-sided PSD 2 sigma^2 h N^2/Hz up to 1 / (2 h). It acts
 on the force and moment of (22), (23) but not on the rotor state (60), so the logged
 ``quadrotors/rotor_thrust`` (and the thrust and moment computed from it) are the noise-free
-rotor thrusts. The draws: :mod:`cable_yaw.distributions` (``actuators.thrust_coefficient``
-relative only; ``actuators.time_constant`` relative or absolute on ``plant.rotor_time_constant``).
+rotor thrusts. The plant's right-hand side does not know of it (no cost without noise): the
+loop shifts the rotor states by w over each step (:func:`add_thrust_noise`).
+The draws: :mod:`cable_yaw.distributions` (``actuators.thrust_coefficient`` relative only;
+``actuators.time_constant`` relative or absolute on ``plant.rotor_time_constant``).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from cable_yaw import distributions as dd
 from cable_yaw._jit import jit
 from cable_yaw.config import ActuatorsConfig
 from cable_yaw.params import PlantParams
+from cable_yaw.plant.state import rotor_base
 from cable_yaw.validate import positive
 
 KEY_GAIN, KEY_TAU, KEY_NOISE = 0, 1, 2  # streams of actuators.seed
@@ -68,11 +71,27 @@ def noise_table(sigma: float, seed: int, n_steps: int, n: int) -> np.ndarray:
 
 
 @jit
-def with_thrust_noise(cmd, noise, s, out):
-    """``out`` (n, 8) <- [cmd (n, 4) | the noise of plant step s (n, 4)]; returns ``out`` (the
-    held inputs of the plant step, see plant.actuators.produced_thrusts)."""
-    for i in range(cmd.shape[0]):
+def add_thrust_noise(y, P, cmd, noise, s, out):
+    """Before plant step s: the rotor states y (18 + 24n,) shifted by that step's noise w
+    (``noise[s]``, (n, 4), N) and the commands ``out`` (n, 4) <- cmd + w / g. Over the step the
+    integrator then sees the produced thrusts f + w in (22), (23) while the rotor law (60) is
+    unchanged, (g (c + w/g) - (f + w)) / tau = (g c - f) / tau (w is held over the step).
+    Returns ``out``; :func:`remove_thrust_noise` undoes the shift after the step."""
+    n = P.n
+    for i in range(n):
+        r = rotor_base(n, i)
         for j in range(4):
-            out[i, j] = cmd[i, j]
-            out[i, 4 + j] = noise[s, i, j]
+            w = noise[s, i, j]
+            y[r + j] += w
+            out[i, j] = cmd[i, j] + (w / P.rotor_gain[i, j] if P.rotor_errors else w)
     return out
+
+
+@jit
+def remove_thrust_noise(y, P, noise, s):
+    """After plant step s: the rotor states back to the noise-free f (see add_thrust_noise)."""
+    n = P.n
+    for i in range(n):
+        r = rotor_base(n, i)
+        for j in range(4):
+            y[r + j] -= noise[s, i, j]

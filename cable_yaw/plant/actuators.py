@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from cable_yaw._jit import jit
+from cable_yaw.plant.state import rotor_base
 
 ALLOCATION_CLIP = 0  # index in config.ALLOCATIONS; per-rotor clipping to [0, f_max] (paper-literal)
 ALLOCATION_YAW_LAST = 1  # f, M1, M2 first, then the largest feasible fraction of M3 (§15 Q13, §16)
@@ -42,23 +43,14 @@ def rotor_wrench(f1, f2, f3, f4, lever, c_tau):
     return f, (m1, m2, m3)
 
 
-@jit(inline="always")
-def produced_thrusts(y, r, fcmd, i):
-    """The four thrusts (N) quad i's rotors produce: the rotor states y[r:r+4] of (60), plus the
-    thrust noise held over the step in ``fcmd[i, 4:8]`` when ``fcmd`` carries it (n, 8)
-    (:mod:`cable_yaw.plant.actuator_errors`; an (n, 4) ``fcmd`` has none)."""
-    if fcmd.shape[1] > 4:
-        return (y[r] + fcmd[i, 4], y[r + 1] + fcmd[i, 5], y[r + 2] + fcmd[i, 6], y[r + 3] + fcmd[i, 7])
-    return (y[r], y[r + 1], y[r + 2], y[r + 3])
-
-
-@jit(inline="always")
-def rotor_rate(y, r, fcmd, i, j, P):
-    """(60) f' = (g f_cmd - f) / tau of rotor j of quad i (N/s): the nominal rotor (g = 1,
-    tau = tau_m) unless ``P.rotor_errors``, then its own thrust gain and time constant."""
-    if P.rotor_errors:
-        return (P.rotor_gain[i, j] * fcmd[i, j] - y[r + j]) / P.rotor_tau[i, j]
-    return (fcmd[i, j] - y[r + j]) / P.tau_m
+@jit
+def true_rotor_rates(y, n, fcmd, P, dy):
+    """(60) per rotor with ``P.rotor_errors``: f' = (g f_cmd - f) / tau with rotor j of quad i's
+    own thrust gain g and time constant tau, into ``dy`` (over the nominal rates)."""
+    for i in range(n):
+        r = rotor_base(n, i)
+        for j in range(4):
+            dy[r + j] = (P.rotor_gain[i, j] * fcmd[i, j] - y[r + j]) / P.rotor_tau[i, j]
 
 
 @jit(inline="always")

@@ -9,8 +9,7 @@ Two models behind ``PlantParams.model``:
   corrected length equation (24). The payload feels the rigid-constraint tension.
 
 Inputs, held constant over a plant step (zero-order hold):
-``fcmd`` (n, 4) rotor thrust commands, N (n, 8 with the thrust noise of
-:mod:`cable_yaw.plant.actuator_errors` in columns 4-7); ``dist`` (n + 1, 6) disturbances: row 0 payload
+``fcmd`` (n, 4) rotor thrust commands, N; ``dist`` (n + 1, 6) disturbances: row 0 payload
 [Delta_x0 (inertial) N, Delta_R0 (payload body) N m], row 1 + i quadrotor i [Delta_xi (inertial)
 N, Delta_Ri (quad body) N m] (§11.5).
 
@@ -47,7 +46,7 @@ from cable_yaw.geometry import (
     transpose,
 )
 from cable_yaw.params import MODEL_ELASTIC_EXACT, MODEL_PAPER_RIGID_COUPLED
-from cable_yaw.plant.actuators import produced_thrusts, rotor_rate, rotor_wrench
+from cable_yaw.plant.actuators import rotor_wrench, true_rotor_rates
 from cable_yaw.plant.state import (
     CABLE_L,
     CABLE_LDOT,
@@ -83,34 +82,34 @@ def attachment_acceleration(acc0, R0, W0v, Wdot0, rho):
 
 
 @jit(inline="always")
-def quad_force(y, n, i, fcmd):
-    """Rotor force on quad i from the actual rotor thrusts: u_i = -f_i R_i e3 (22), inertial, N
-    (``fcmd`` (n, 4 or 8): the held inputs, for the thrust noise, see produced_thrusts)."""
-    f1, f2, f3, f4 = produced_thrusts(y, rotor_base(n, i), fcmd, i)
-    f = f1 + f2 + f3 + f4
+def quad_force(y, n, i):
+    """Rotor force on quad i from the actual rotor thrusts: u_i = -f_i R_i e3 (22), inertial, N."""
+    r = rotor_base(n, i)
+    f = y[r] + y[r + 1] + y[r + 2] + y[r + 3]
     return scale(-f, col(load33(y, quad_base(n, i) + QUAD_R), 2))
 
 
 @jit
 def _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy):
     """(21) J_i Omega_i' = M_i + Delta_Ri - Omega_i x J_i Omega_i and (60) f' = (fcmd - f)/tau_m
-    (per-rotor gain and time constant with P.rotor_errors, plant.actuators.rotor_rate)."""
+    (per-rotor gain and time constant with P.rotor_errors: plant.actuators.true_rotor_rates)."""
     n = P.n
     for i in range(n):
         b = quad_base(n, i)
         r = rotor_base(n, i)
         W = load3(y, b + QUAD_W)
         J = mat_at(P.J, i)
-        f1, f2, f3, f4 = produced_thrusts(y, r, fcmd, i)
-        _, M = rotor_wrench(f1, f2, f3, f4, P.lever, P.c_tau)
+        _, M = rotor_wrench(y[r], y[r + 1], y[r + 2], y[r + 3], P.lever, P.c_tau)
         tau = sub(add(M, (dist[i + 1, 3], dist[i + 1, 4], dist[i + 1, 5])), cross(W, matvec(J, W)))
         store3(dy, b + QUAD_W, matvec(mat_at(P.Jinv, i), tau))
         for j in range(4):
-            dy[r + j] = rotor_rate(y, r, fcmd, i, j, P)
+            dy[r + j] = (fcmd[i, j] - y[r + j]) / P.tau_m
+    if P.rotor_errors:  # a separate pass: the nominal loop above compiles as without it
+        true_rotor_rates(y, n, fcmd, P, dy)
 
 
 @jit
-def _cable_rates(y, P, fcmd, dist, acc0, R0, W0v, Wdot0, dy, coriolis):
+def _cable_rates(y, P, dist, acc0, R0, W0v, Wdot0, dy, coriolis):
     """(A5)/(24) and (A6)/(20) for every cable, given the payload accelerations."""
     n = P.n
     for i in range(n):
@@ -121,7 +120,7 @@ def _cable_rates(y, P, fcmd, dist, acc0, R0, W0v, Wdot0, dy, coriolis):
         ld = y[c + CABLE_LDOT]
         rho = row3(P.rho, i)
         a = attachment_acceleration(acc0, R0, W0v, Wdot0, rho)
-        F = add(quad_force(y, n, i, fcmd), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
+        F = add(quad_force(y, n, i), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
         T = cable_tension(l, ld, P.k, P.c, P.l0, P.unilateral)
         m = P.m[i]
         # (A5): l'' = q.a + l |w|^2 - (q.(u + Delta) + T)/m
@@ -155,7 +154,7 @@ def _payload_elastic(y, P, dist, tension):
 
 
 @jit
-def _payload_rigid_coupled(y, P, fcmd, dist, tension):
+def _payload_rigid_coupled(y, P, dist, tension):
     """(B1): the 6x6 joint solve of (17)-(19) for (xddot0 - g e3, Wdot0), by block elimination.
 
     With s_i = rho_i x (R0^T q_i) the mass matrix is [[A, B], [B^T, C]], A = m0 I + sum m q q^T,
@@ -181,7 +180,7 @@ def _payload_rigid_coupled(y, P, fcmd, dist, tension):
         A = madd(A, mscale(m, outer(q, q)))
         B = madd(B, mscale(m, outer(q, s)))
         C = madd(C, mscale(m, outer(s, s)))
-        F = add(quad_force(y, n, i, fcmd), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
+        F = add(quad_force(y, n, i), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
         # r_i = q [q.(u + Delta) - m l |w|^2 - m q.R0 hat(W0)^2 rho]  (the bracket of (17))
         ri = dot(q, F) - m * y[c + CABLE_L] * dot(w, w) - m * dot(q, matvec(R0, cross(W0v, cross(W0v, rho))))
         bx = axpy(ri, q, bx)
@@ -196,7 +195,7 @@ def _payload_rigid_coupled(y, P, fcmd, dist, tension):
         q = load3(y, c + CABLE_Q)
         w = load3(y, c + CABLE_W)
         a = attachment_acceleration(acc0, R0, W0v, Wdot0, row3(P.rho, i))
-        F = add(quad_force(y, n, i, fcmd), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
+        F = add(quad_force(y, n, i), (dist[i + 1, 0], dist[i + 1, 1], dist[i + 1, 2]))
         tension[i] = P.m[i] * (dot(q, a) + y[c + CABLE_L] * dot(w, w)) - dot(q, F)
     return acc0, Wdot0
 
@@ -209,7 +208,7 @@ def rhs(y, P, fcmd, dist, dy, tension):
     W0v = load3(y, SLOT_W0)
     # every model states its choices (no defaults): payload equations and the cable Coriolis term
     if P.model == MODEL_PAPER_RIGID_COUPLED:
-        acc0, Wdot0 = _payload_rigid_coupled(y, P, fcmd, dist, tension)  # (B1)
+        acc0, Wdot0 = _payload_rigid_coupled(y, P, dist, tension)  # (B1)
         coriolis = False  # (20) has no -2 l' omega term
     elif P.model == MODEL_ELASTIC_EXACT:
         acc0, Wdot0 = _payload_elastic(y, P, dist, tension)  # (A3), (A4)
@@ -221,7 +220,7 @@ def rhs(y, P, fcmd, dist, dy, tension):
     for j in range(SLOT_R0, SLOT_R0 + 9):
         dy[j] = 0.0
     store3(dy, SLOT_W0, Wdot0)
-    _cable_rates(y, P, fcmd, dist, acc0, R0, W0v, Wdot0, dy, coriolis)
+    _cable_rates(y, P, dist, acc0, R0, W0v, Wdot0, dy, coriolis)
     for i in range(P.n):
         c = cable_base(i)
         for j in range(3):

@@ -213,7 +213,7 @@ def simulate(
     LB = make_log_buffers(n_log_max, P.n)
     D = RunData(
         initial_state(pp), make_ctrl_state(P.n), make_workspace(P.n), np.zeros((P.n + 1, 6)), LB,
-        np.zeros((P.n, 8)),
+        np.zeros((P.n, 4)),
     )  # fmt: skip
     chunk = max(1, int(round(CHUNK_SECONDS / S.h)))
     s, n_log, status, reason = 0, 0, 0, 0

@@ -1,3 +1,3 @@
-# The rotors are what the allocation assumes (docs/MODEL.md "Actuator errors").
+# The rotors are what the allocation assumes (docs/MODEL.md §17.2).
 seed: 0
 thrust_noise_std: 0.0

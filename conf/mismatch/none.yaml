@@ -1,2 +1,2 @@
-# The controller's model is the plant (no mismatch; docs/MODEL.md "Model mismatch").
+# The controller's model is the plant (no mismatch; docs/MODEL.md §17.1).
 seed: 0
