@@ -54,10 +54,6 @@ class PlantParams(NamedTuple):
     c_tau: float
     tau_m: float
     f_max: float
-    # the true rotors (plant.actuator_errors; issue 12): read only when rotor_errors is set
-    rotor_errors: bool  # False: every rotor is the nominal one (tau_m, unit thrust gain)
-    rotor_gain: np.ndarray  # (n, 4): produced / allocated thrust (thrust-coefficient ratio)
-    rotor_tau: np.ndarray  # (n, 4), s: each rotor's time constant (60)
 
 
 class StepParams(NamedTuple):
@@ -201,9 +197,6 @@ def make_plant_params(cfg: PlantConfig | None = None) -> PlantParams:
         c_tau=_positive("plant.torque_coefficient", cfg.torque_coefficient, "m"),
         tau_m=tau_m,
         f_max=_positive("plant.rotor_thrust_max", cfg.rotor_thrust_max, "N"),
-        rotor_errors=False,
-        rotor_gain=np.ones((n, 4)),
-        rotor_tau=np.full((n, 4), tau_m),
     )
 
 

@@ -24,10 +24,10 @@ from cable_yaw.params import ParameterError, make_plant_params, make_step_params
 from cable_yaw.plant.actuator_errors import (
     KEY_GAIN,
     KEY_TAU,
-    add_thrust_noise,
     make_actuator_errors,
     noise_table,
     remove_thrust_noise,
+    true_rotor_inputs,
 )
 from cable_yaw.plant.dynamics import rhs
 from cable_yaw.plant.state import hover_rotor_thrusts, hover_state, rotor_base, state_size
@@ -39,9 +39,20 @@ SPREAD = {"dist": "uniform", "mode": "relative", "low": -0.3, "high": 0.3}
 
 
 def errored_plant(seed=1, model="elastic_exact"):
+    """The plant and the held-input array of its true rotors (n, 12) [commands | g | tau]."""
     P = make_plant_params(cable_yaw.PlantConfig(model=model))
     cfg = ActuatorsConfig(seed=seed, thrust_coefficient=SPREAD, time_constant=SPREAD)
     return P, make_actuator_errors(cfg, P)[0]
+
+
+def gains_taus(rotors):
+    return rotors[:, 4:8], rotors[:, 8:12]
+
+
+def with_commands(rotors, c):
+    out = rotors.copy()
+    out[:, :4] = c
+    return out
 
 
 def rotor_slots(n):
@@ -58,14 +69,15 @@ def _rhs(y, P, fcmd):
 def test_rotor_law_per_rotor_gain_and_time_constant(rng, model):
     """(60) f' = (g f_cmd - f) / tau per rotor; every other derivative is the nominal plant's
     (the gain and time constant act on the rotor states only)."""
-    P0, P = errored_plant(model=model)
-    assert P.rotor_errors and np.ptp(P.rotor_gain) > 0 and np.ptp(P.rotor_tau) > 0
+    P, rotors = errored_plant(model=model)
+    g, tau = gains_taus(rotors)
+    assert rotors.shape == (P.n, 12) and np.ptp(g) > 0 and np.ptp(tau) > 0
     rs = rotor_slots(P.n)
     for _ in range(20):
         y = random_state(rng, P, rotor_thrust=2.0)
         fcmd = rng.uniform(0, 4, (P.n, 4))
-        dy, dy0 = _rhs(y, P, fcmd), _rhs(y, P0, fcmd)
-        want = (P.rotor_gain * fcmd - y[rs].reshape(P.n, 4)) / P.rotor_tau
+        dy, dy0 = _rhs(y, P, with_commands(rotors, fcmd)), _rhs(y, P, fcmd)
+        want = (g * fcmd - y[rs].reshape(P.n, 4)) / tau
         np.testing.assert_allclose(dy[rs].reshape(P.n, 4), want, rtol=1e-14, atol=1e-12)
         other = np.setdiff1d(np.arange(state_size(P.n)), rs)
         assert np.array_equal(dy[other], dy0[other])
@@ -75,21 +87,22 @@ def test_thrust_gain_scales_the_produced_thrust():
     """Held commands for 40 of the slowest time constants: each rotor's thrust settles at
     g_ij f_cmd (the lag's residue e^-40 is 4e-18 of the step), and after one of its own time
     constants it has covered 1 - 1/e of the way (RK4 on the linear lag: error ~ (h/tau)^4)."""
-    P0, P = errored_plant(seed=4)
+    P, rotors = errored_plant(seed=4)
+    g, tau = gains_taus(rotors)
     S = make_step_params()
-    c = hover_rotor_thrusts(P0) * 1.01
+    c = hover_rotor_thrusts(P) * 1.01
     y = hover_state(P, x0=np.array([0.0, 0.0, -5.0]))
     f0 = y[rotor_slots(P.n)].reshape(P.n, 4).copy()
     ws, dist = make_workspace(P.n), np.zeros((P.n + 1, 6))
-    target = P.rotor_gain * c
+    target = g * c
     hist = []
-    k_end = int(np.ceil(40 * P.rotor_tau.max() / S.h))
+    k_end = int(np.ceil(40 * tau.max() / S.h))
     for _ in range(k_end):
-        step(y, S, P, c, dist, ws)
+        step(y, S, P, with_commands(rotors, c), dist, ws)
         hist.append(y[rotor_slots(P.n)].reshape(P.n, 4).copy())
     np.testing.assert_allclose(hist[-1], target, rtol=1e-13)
     t = S.h * np.arange(1, k_end + 1)[:, None, None]
-    exact = target + (f0 - target) * np.exp(-t / P.rotor_tau)
+    exact = target + (f0 - target) * np.exp(-t / tau)
     np.testing.assert_allclose(np.array(hist), exact, rtol=0, atol=1e-6)  # RK4: (h/tau)^5/120 per step
 
 
@@ -100,26 +113,28 @@ def test_thrust_noise_acts_on_the_thrust_not_the_rotor_state(rng, model, errors)
     derivative is the plant's at rotor thrusts f + w, bit for bit) while the rotor law (60) is
     the noise-free one, (g c - f) / tau (to round-off: (c + w/g) - (f + w)); after the step the
     rotor states carry no noise (the noise-free step's to round-off), the body rates do."""
-    P0, P1 = errored_plant(model=model)
-    P = P1 if errors else P0
+    P, rotors = errored_plant(model=model)
+    if not errors:
+        rotors = np.zeros((P.n, 4))
     S, rs = make_step_params(), rotor_slots(P.n)
     other = np.setdiff1d(np.arange(state_size(P.n)), rs)
     for _ in range(10):
         y = random_state(rng, P, rotor_thrust=2.0)
         c, w = rng.uniform(0, 4, (P.n, 4)), rng.normal(0, 0.3, (1, P.n, 4))
         y1 = y.copy()
-        fc = add_thrust_noise(y1, P, c, w, 0, np.zeros((P.n, 4)))
+        fc = true_rotor_inputs(y1, c, w, 0, rotors.copy())
+        c_in = with_commands(rotors, c)
         shifted = y.copy()
         shifted[rs] += w[0].ravel()
         assert np.array_equal(y1, shifted)
         noisy = _rhs(y1, P, fc)
-        assert np.array_equal(noisy[other], _rhs(shifted, P, c)[other])
-        np.testing.assert_allclose(noisy[rs], _rhs(y, P, c)[rs], rtol=1e-12, atol=1e-12)
-        assert not np.allclose(noisy[other], _rhs(y, P, c)[other])
+        assert np.array_equal(noisy[other], _rhs(shifted, P, c_in)[other])
+        np.testing.assert_allclose(noisy[rs], _rhs(y, P, c_in)[rs], rtol=1e-12, atol=1e-12)
+        assert not np.allclose(noisy[other], _rhs(y, P, c_in)[other])
         y0 = y.copy()
-        step(y0, S, P, c, np.zeros((P.n + 1, 6)), make_workspace(P.n))
+        step(y0, S, P, c_in, np.zeros((P.n + 1, 6)), make_workspace(P.n))
         step(y1, S, P, fc, np.zeros((P.n + 1, 6)), make_workspace(P.n))
-        remove_thrust_noise(y1, P, w, 0)
+        remove_thrust_noise(y1, w, 0)
         np.testing.assert_allclose(y1[rs], y0[rs], rtol=0, atol=1e-13)
         assert not np.allclose(y1[other], y0[other])
 
@@ -143,13 +158,16 @@ def test_noise_has_the_configured_mean_variance_and_is_white():
 
 
 def test_drawn_rotors_are_what_the_config_asks():
-    P0, P = errored_plant(seed=9)
+    P, rotors = errored_plant(seed=9)
+    g, tau = gains_taus(rotors)
     x = dd.stream(9, KEY_GAIN).uniform(-0.3, 0.3, (P.n, 4))
-    np.testing.assert_array_equal(P.rotor_gain, 1.0 + x)
+    np.testing.assert_array_equal(g, 1.0 + x)
     x = dd.stream(9, KEY_TAU).uniform(-0.3, 0.3, (P.n, 4))
-    np.testing.assert_array_equal(P.rotor_tau, P0.tau_m * (1.0 + x))
-    for f in set(P0._fields) - {"rotor_errors", "rotor_gain", "rotor_tau"}:
-        assert np.array_equal(np.asarray(getattr(P, f)), np.asarray(getattr(P0, f))), f
+    np.testing.assert_array_equal(tau, P.tau_m * (1.0 + x))
+    pp = prepare(cable_yaw.compose(["actuators=example"]))
+    P0 = make_plant_params(pp.cfg.plant)
+    for f in P0._fields:  # the plant's bundle is untouched
+        assert np.array_equal(np.asarray(getattr(pp.P, f)), np.asarray(getattr(P0, f))), f
 
 
 SHORT = ["sim.t_end=3"]
@@ -168,7 +186,7 @@ def test_zero_actuator_errors_are_bit_identical_to_nominal():
     """Explicit zero errors: the rotors are the nominal ones (the nominal kernel path; the
     per-rotor path is pinned above), the log says so, and the bits are the nominal run's."""
     pp = prepare(cable_yaw.compose([*SHORT, *ZERO]))
-    assert not pp.P.rotor_errors and pp.effect_attrs["actuators"]["thrust_noise_std"] == 0.0
+    assert pp.rotors.shape == (4, 4) and pp.effect_attrs["actuators"]["thrust_noise_std"] == 0.0
     a = cable_yaw.simulate(cable_yaw.compose(SHORT))
     b = cable_yaw.simulate(cable_yaw.compose([*SHORT, *ZERO]))
     assert _digest(a) == _digest(b) and "actuators" in b.attrs and "actuators" not in a.attrs
@@ -231,5 +249,5 @@ def test_cli_refuses_negative_noise_and_logs_the_drawn_values(tmp_path):
     pp = prepare(cable_yaw.compose(["sim.t_end=0.5", "mismatch=example", "actuators=example"]))
     assert log.attrs["controller_model"] == pp.effect_attrs["controller_model"]
     assert log.attrs["actuators"] == pp.effect_attrs["actuators"]
-    assert np.array_equal(log.attrs["actuators"]["thrust_gain"], pp.P.rotor_gain)
+    assert np.array_equal(log.attrs["actuators"]["thrust_gain"], gains_taus(pp.rotors)[0])
     assert log.attrs["controller_model"]["payload_mass"] == pp.PC.m0

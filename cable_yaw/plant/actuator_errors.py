@@ -13,7 +13,7 @@ white noise of variance sigma^2 N^2, one-sided PSD 2 sigma^2 h N^2/Hz up to 1 / 
 on the force and moment of (22), (23) but not on the rotor state (60), so the logged
 ``quadrotors/rotor_thrust`` (and the thrust and moment computed from it) are the noise-free
 rotor thrusts. The plant's right-hand side does not know of it (no cost without noise): the
-loop shifts the rotor states by w over each step (:func:`add_thrust_noise`).
+loop shifts the rotor states by w over each step (:func:`true_rotor_inputs`).
 The draws: :mod:`cable_yaw.distributions` (``actuators.thrust_coefficient`` relative only;
 ``actuators.time_constant`` relative or absolute on ``plant.rotor_time_constant``).
 """
@@ -36,31 +36,25 @@ KEY_GAIN, KEY_TAU, KEY_NOISE = 0, 1, 2  # streams of actuators.seed
 
 def make_actuator_errors(
     cfg: ActuatorsConfig, P: PlantParams
-) -> tuple[PlantParams, float, int, dict[str, Any] | None]:
-    """(the plant with its true rotors, noise std sigma (N), seed, the record for the log or
-    None when every rotor is nominal and noise-free; then the plant is ``P`` itself).
-
-    Raises ParameterError (one line)."""
+) -> tuple[np.ndarray, float, int, dict[str, Any] | None]:
+    """(the held-input array of the true rotors, noise std sigma (N), seed, the record for the log,
+    None when every rotor is nominal and noise-free). The array is (n, 12) = [commands (filled
+    per step) | thrust gains g | time constants tau (s)] when some rotor differs from the
+    nominal one, else (n, 4): nominal rotors keep the nominal kernel path (its compiled
+    arithmetic, so zero errors are bit-identical to none). Raises ParameterError (one line)."""
     seed = dd.seed_value("actuators.seed", cfg.seed)
     sigma = positive("actuators.thrust_noise_std", cfg.thrust_noise_std, "N", allow_zero=True)
     gain = dd.parse("actuators.thrust_coefficient", cfg.thrust_coefficient, (dd.RELATIVE,), None)
     tau = dd.parse("actuators.time_constant", cfg.time_constant, (dd.RELATIVE, dd.ABSOLUTE), -P.tau_m)
     if gain is None and tau is None and sigma == 0.0:
-        return P, 0.0, seed, None
+        return np.zeros((P.n, 4)), 0.0, seed, None
     shape = (P.n, 4)
     g = dd.realise("actuators.thrust_coefficient", gain, 1.0, shape, seed, KEY_GAIN)
     t = dd.realise("actuators.time_constant", tau, P.tau_m, shape, seed, KEY_TAU)
-    # rotors equal to the nominal ones keep the nominal kernel path (its compiled arithmetic, so
-    # zero errors are bit-identical to no errors; the per-rotor path rounds x / tau differently)
-    if np.any(g != 1.0) or np.any(t != P.tau_m):
-        P = P._replace(rotor_errors=True, rotor_gain=g, rotor_tau=t)
-    record = {
-        "seed": seed,
-        "thrust_gain": np.asarray(P.rotor_gain).tolist(),
-        "time_constant": np.asarray(P.rotor_tau).tolist(),
-        "thrust_noise_std": sigma,
-    }
-    return P, sigma, seed, record
+    nominal = bool(np.all(g == 1.0) and np.all(t == P.tau_m))
+    inputs = np.zeros((P.n, 4)) if nominal else np.hstack([np.zeros(shape), g, t])
+    record = {"seed": seed, "thrust_gain": g.tolist(), "time_constant": t.tolist(), "thrust_noise_std": sigma}
+    return inputs, sigma, seed, record
 
 
 def noise_table(sigma: float, seed: int, n_steps: int, n: int) -> np.ndarray:
@@ -71,26 +65,32 @@ def noise_table(sigma: float, seed: int, n_steps: int, n: int) -> np.ndarray:
 
 
 @jit
-def add_thrust_noise(y, P, cmd, noise, s, out):
-    """Before plant step s: the rotor states y (18 + 24n,) shifted by that step's noise w
-    (``noise[s]``, (n, 4), N) and the commands ``out`` (n, 4) <- cmd + w / g. Over the step the
-    integrator then sees the produced thrusts f + w in (22), (23) while the rotor law (60) is
-    unchanged, (g (c + w/g) - (f + w)) / tau = (g c - f) / tau (w is held over the step).
-    Returns ``out``; :func:`remove_thrust_noise` undoes the shift after the step."""
-    n = P.n
+def true_rotor_inputs(y, cmd, noise, s, out):
+    """The held inputs of plant step s for the true rotors: ``out[:, :4]`` <- the commands cmd
+    (n, 4) (``out[:, 4:]``, if any, holds the gains g and time constants). With thrust noise
+    (``noise`` (n_steps, n, 4), N, not empty) the rotor states in y (18 + 24n,) are shifted by
+    that step's w and the commands by w / g: over the step the integrator then sees the produced
+    thrusts f + w in (22), (23) while the rotor law (60) is unchanged, (g (c + w/g) - (f + w)) /
+    tau = (g c - f) / tau (w is held over the step); :func:`remove_thrust_noise` undoes the
+    shift after it. Returns ``out``."""
+    n = cmd.shape[0]
+    noisy = noise.shape[0] > 0
     for i in range(n):
         r = rotor_base(n, i)
         for j in range(4):
-            w = noise[s, i, j]
-            y[r + j] += w
-            out[i, j] = cmd[i, j] + (w / P.rotor_gain[i, j] if P.rotor_errors else w)
+            if noisy:
+                w = noise[s, i, j]
+                y[r + j] += w
+                out[i, j] = cmd[i, j] + (w / out[i, 4 + j] if out.shape[1] > 4 else w)
+            else:
+                out[i, j] = cmd[i, j]
     return out
 
 
 @jit
-def remove_thrust_noise(y, P, noise, s):
-    """After plant step s: the rotor states back to the noise-free f (see add_thrust_noise)."""
-    n = P.n
+def remove_thrust_noise(y, noise, s):
+    """After plant step s: the rotor states back to the noise-free f (see true_rotor_inputs)."""
+    n = noise.shape[1]
     for i in range(n):
         r = rotor_base(n, i)
         for j in range(4):

@@ -44,13 +44,14 @@ def rotor_wrench(f1, f2, f3, f4, lever, c_tau):
 
 
 @jit
-def true_rotor_rates(y, n, fcmd, P, dy):
-    """(60) per rotor with ``P.rotor_errors``: f' = (g f_cmd - f) / tau with rotor j of quad i's
-    own thrust gain g and time constant tau, into ``dy`` (over the nominal rates)."""
+def true_rotor_rates(y, n, fcmd, dy):
+    """(60) per rotor for the true rotors of plant.actuator_errors: f' = (g f_cmd - f) / tau,
+    with ``fcmd`` (n, 12) = [commands | thrust gains g | time constants tau (s)], into ``dy``
+    over the nominal rates (rhs calls it only for such an fcmd)."""
     for i in range(n):
         r = rotor_base(n, i)
         for j in range(4):
-            dy[r + j] = (P.rotor_gain[i, j] * fcmd[i, j] - y[r + j]) / P.rotor_tau[i, j]
+            dy[r + j] = (fcmd[i, 4 + j] * fcmd[i, j] - y[r + j]) / fcmd[i, 8 + j]
 
 
 @jit(inline="always")

@@ -9,9 +9,10 @@ Two models behind ``PlantParams.model``:
   corrected length equation (24). The payload feels the rigid-constraint tension.
 
 Inputs, held constant over a plant step (zero-order hold):
-``fcmd`` (n, 4) rotor thrust commands, N; ``dist`` (n + 1, 6) disturbances: row 0 payload
-[Delta_x0 (inertial) N, Delta_R0 (payload body) N m], row 1 + i quadrotor i [Delta_xi (inertial)
-N, Delta_Ri (quad body) N m] (§11.5).
+``fcmd`` (n, 4) rotor thrust commands, N (or (n, 12): commands, per-rotor thrust gains and
+time constants (s) of the true rotors, :mod:`cable_yaw.plant.actuator_errors`); ``dist``
+(n + 1, 6) disturbances: row 0 payload [Delta_x0 (inertial) N, Delta_R0 (payload body) N m],
+row 1 + i quadrotor i [Delta_xi (inertial) N, Delta_Ri (quad body) N m] (§11.5).
 
 The right-hand side writes the time derivatives of every *vector* part of the state into ``dy``
 (same layout as ``y``, see :mod:`cable_yaw.plant.state`); the slots of the group parts (R0, q_i,
@@ -92,7 +93,7 @@ def quad_force(y, n, i):
 @jit
 def _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy):
     """(21) J_i Omega_i' = M_i + Delta_Ri - Omega_i x J_i Omega_i and (60) f' = (fcmd - f)/tau_m
-    (per-rotor gain and time constant with P.rotor_errors: plant.actuators.true_rotor_rates)."""
+    (per-rotor gain and time constant with an (n, 12) fcmd: plant.actuators.true_rotor_rates)."""
     n = P.n
     for i in range(n):
         b = quad_base(n, i)
@@ -104,8 +105,8 @@ def _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy):
         store3(dy, b + QUAD_W, matvec(mat_at(P.Jinv, i), tau))
         for j in range(4):
             dy[r + j] = (fcmd[i, j] - y[r + j]) / P.tau_m
-    if P.rotor_errors:  # a separate pass: the nominal loop above compiles as without it
-        true_rotor_rates(y, n, fcmd, P, dy)
+    if fcmd.shape[1] > 4:  # the true rotors (plant.actuator_errors); a pass of its own
+        true_rotor_rates(y, n, fcmd, dy)
 
 
 @jit

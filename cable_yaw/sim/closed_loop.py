@@ -25,7 +25,7 @@ from cable_yaw.control.attitude import attitude_update
 from cable_yaw.control.cooperative import cooperative_update
 from cable_yaw.geometry import add, cross, matvec, row3, scale, sub
 from cable_yaw.io.runlog import SCHEMA_BY_PATH
-from cable_yaw.plant.actuator_errors import add_thrust_noise, remove_thrust_noise
+from cable_yaw.plant.actuator_errors import remove_thrust_noise, true_rotor_inputs
 from cable_yaw.plant.actuators import rotor_wrench
 from cable_yaw.plant.state import (
     QUAD_R,
@@ -214,7 +214,8 @@ class RunModel(NamedTuple):
 class RunData(NamedTuple):
     """The mutable state of a run, written in place by the loop: plant state ``y`` (18 + 24n,),
     controller state ``CS``, integrator workspace ``ws``, held disturbances ``dist`` (n + 1, 6),
-    the log buffers ``LB`` and the rotor commands with thrust noise ``fcmd`` (n, 4)."""
+    the log buffers ``LB`` and the held inputs of the true rotors ``fcmd`` (n, 4), or (n, 12)
+    with per-rotor gains and time constants (plant.actuator_errors)."""
 
     y: np.ndarray
     CS: object
@@ -241,11 +242,15 @@ def run_chunk(s_begin, s_end, n_log, M, D):
         logging = s % M.log_every == 0 and n_log < LB.tau.shape[0]
         if logging:
             _log_sample(n_log, tau, y, P, CS, D.dist, LB)
-        noisy = M.AN.shape[0] > 0  # thrust noise: rotor states shifted over the step (plant.actuator_errors)
-        fcmd = add_thrust_noise(y, P, CS.rotor_cmd, M.AN, s, D.fcmd) if noisy else CS.rotor_cmd
+        noisy = M.AN.shape[0] > 0  # the true rotors and their noise (plant.actuator_errors)
+        fcmd = (
+            true_rotor_inputs(y, CS.rotor_cmd, M.AN, s, D.fcmd)
+            if noisy or D.fcmd.shape[1] > 4
+            else CS.rotor_cmd
+        )
         step(y, M.S, P, fcmd, D.dist, D.ws)
         if noisy:
-            remove_thrust_noise(y, P, M.AN, s)
+            remove_thrust_noise(y, M.AN, s)
         if logging:
             for i in range(P.n):
                 LB.T[n_log, i] = D.ws.tension[i]

@@ -92,6 +92,7 @@ class Prepared:
     summary_every: int = 1  # full-rate samples per summary sample (sim.log_hz / sim.summary_hz)
     PC: PlantParams | None = None  # the controller's model (None: P; cable_yaw.model_mismatch)
     thrust_noise: tuple[float, int] = (0.0, 0)  # (std N, seed) of the thrust noise (plant.actuator_errors)
+    rotors: np.ndarray | None = None  # held inputs of the true rotors, (n, 4) or (n, 12) (same place)
     effect_attrs: dict = field(default_factory=dict)  # optional root attributes of the effects
 
 
@@ -114,7 +115,7 @@ def prepare(cfg: RunConfig) -> Prepared:
     """Validate the whole config and build the parameter tuples (raises ParameterError)."""
     P = make_plant_params(cfg.plant)
     PC, model_record = make_controller_model(cfg.mismatch, P)  # what the controller believes
-    P, noise_std, noise_seed, rotor_record = make_actuator_errors(cfg.actuators, P)  # the true rotors
+    rotors, noise_std, noise_seed, rotor_record = make_actuator_errors(cfg.actuators, P)  # the true rotors
     S = make_step_params(cfg.sim.integrator)
     C = make_control_params(cfg.controller, cfg.gains, cfg.sim, PC, S.h)
     TP = make_trajectory(cfg.traj)
@@ -155,7 +156,8 @@ def prepare(cfg: RunConfig) -> Prepared:
     effect_attrs = {k: v for k, v in (("controller_model", model_record), ("actuators", rotor_record)) if v}
     return Prepared(
         cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window,
-        log_form, log_dtype, summary_every, None if PC is P else PC, (noise_std, noise_seed), effect_attrs,
+        log_form, log_dtype, summary_every, None if PC is P else PC, (noise_std, noise_seed), rotors,
+        effect_attrs,
     )  # fmt: skip
 
 
@@ -213,7 +215,7 @@ def simulate(
     LB = make_log_buffers(n_log_max, P.n)
     D = RunData(
         initial_state(pp), make_ctrl_state(P.n), make_workspace(P.n), np.zeros((P.n + 1, 6)), LB,
-        np.zeros((P.n, 4)),
+        np.zeros((P.n, 4)) if pp.rotors is None else pp.rotors.copy(),
     )  # fmt: skip
     chunk = max(1, int(round(CHUNK_SECONDS / S.h)))
     s, n_log, status, reason = 0, 0, 0, 0
