@@ -93,7 +93,7 @@ def quad_force(y, n, i):
 @jit
 def _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy):
     """(21) J_i Omega_i' = M_i + Delta_Ri - Omega_i x J_i Omega_i and (60) f' = (fcmd - f)/tau_m
-    (per-rotor gain and time constant with an (n, 12) fcmd: plant.actuators.true_rotor_rates)."""
+    (the true rotors of an (n, 12) fcmd: plant.actuators.true_rotor_rates, called by rhs)."""
     n = P.n
     for i in range(n):
         b = quad_base(n, i)
@@ -105,8 +105,6 @@ def _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy):
         store3(dy, b + QUAD_W, matvec(mat_at(P.Jinv, i), tau))
         for j in range(4):
             dy[r + j] = (fcmd[i, j] - y[r + j]) / P.tau_m
-    if fcmd.shape[1] > 4:  # the true rotors (plant.actuator_errors); a pass of its own
-        true_rotor_rates(y, n, fcmd, dy)
 
 
 @jit
@@ -230,6 +228,8 @@ def rhs(y, P, fcmd, dist, dy, tension):
         for j in range(9):
             dy[b + QUAD_R + j] = 0.0
     _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy)
+    if fcmd.shape[1] > 4:  # the true rotors (plant.actuator_errors): their rates over the nominal
+        true_rotor_rates(y, P.n, fcmd, dy)
 
 
 @jit
