@@ -42,6 +42,7 @@ ViewpointFrom = R.VIEWPOINT_FROM.enum
 LogForm = R.LOG_FORMS.enum
 Turbulence = R.TURBULENCE.enum
 LogDtype = R.LOG_DTYPES.enum
+InertiaScaling = R.INERTIA_SCALING.enum
 
 PLANT_MODELS = R.PLANT_MODELS.names
 INTEGRATORS = R.INTEGRATORS.names
@@ -285,6 +286,46 @@ class DisturbanceConfig:
     sign_quad_moment: Any = field(default_factory=lambda: [1.0, 1.0, 1.0])
 
 
+# A draw spec (cable_yaw/distributions.py, docs/MODEL.md §18.1): a mapping
+# {dist: fixed | normal | uniform | truncnormal | lognormal, mode: relative | absolute,
+#  value (fixed) | mean, std (normal, lognormal) | low, high (uniform) | mean, std, low, high
+#  (truncnormal)}; None: no offset (the base value itself).
+
+
+@dataclass
+class MismatchConfig:
+    """The controller's model of the plant (issue 12, effect 3): each field None (the plant's
+    value) or a draw spec (above). Relative draws scale the plant's value, absolute ones add to
+    it (in the field's unit). Per-quadrotor fields draw one value per quadrotor."""
+
+    seed: int = 0  # >= 0; each field draws from its own stream of this seed
+    inertia_scaling: InertiaScaling = (
+        InertiaScaling.together
+    )  # "together" | "independent" (principal moments)
+    payload_mass: Any = None  # m0, kg
+    payload_inertia: Any = None  # J0: relative only
+    quad_mass: Any = None  # m_i, kg, one draw per quadrotor
+    quad_inertia: Any = None  # J_i: relative only, one draw per quadrotor
+    attachment_points: Any = None  # rho_i: absolute only (m), one draw per component
+    cable_length: Any = None  # l0, m
+    cable_stiffness: Any = None  # k, N/m
+    cable_damping: Any = None  # c, N s/m
+    torque_coefficient: Any = None  # c_tau, m (the allocation's M3 column)
+    rotor_time_constant: Any = None  # tau_m, s
+
+
+@dataclass
+class ActuatorsConfig:
+    """The true rotors differ from what the allocation assumes (issue 12, effect 6): per-rotor
+    draws (one per rotor, n x 4) of the thrust coefficient and the time constant, and thrust
+    noise. The thrust coefficient is relative to the allocation's (the controller commands N)."""
+
+    seed: int = 0  # >= 0
+    thrust_coefficient: Any = None  # draw spec, relative only: produced thrust = (1 + x) x lagged command
+    time_constant: Any = None  # draw spec on plant.rotor_time_constant (s), per rotor
+    thrust_noise_std: float = 0.0  # N: std of the white thrust noise per rotor, held over each plant step
+
+
 @dataclass
 class WindConfig:
     """Mean wind + Dryden turbulence acting through quadratic drag (docs/MODEL.md §17; issue 12,
@@ -364,6 +405,8 @@ class RunConfig:
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     wind: WindConfig = field(default_factory=WindConfig)
     downwash: DownwashConfig = field(default_factory=DownwashConfig)
+    mismatch: MismatchConfig = field(default_factory=MismatchConfig)
+    actuators: ActuatorsConfig = field(default_factory=ActuatorsConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
 

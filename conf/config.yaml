@@ -10,6 +10,8 @@ defaults:
   - disturbance: paper
   - wind: none
   - downwash: none
+  - mismatch: none
+  - actuators: none
   - sim: default
   - override hydra/sweeper: cable_yaw  # Hydra's basic sweeper, composing each job once (hydra_plugins/)
   - _self_

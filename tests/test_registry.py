@@ -49,6 +49,8 @@ KERNEL_VALUE = {
     "sim.log_dtype": lambda pp: pp.log_dtype,
     # folded into the turbulence intensities (scenario/wind.py); the validated id
     "wind.turbulence": lambda pp: make_wind_params(pp.cfg.wind).turbulence,
+    # no kernel: how the controller's model is drawn (cable_yaw.model_mismatch), validated there
+    "mismatch.inertia_scaling": lambda pp: R.INERTIA_SCALING.get(pp.cfg.mismatch.inertia_scaling).id,
 }
 OPTIONS = [(reg, opt) for reg in R.ALL.values() for opt in reg]
 

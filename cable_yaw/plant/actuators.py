@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from cable_yaw._jit import jit
+from cable_yaw.plant.state import rotor_base
 
 ALLOCATION_CLIP = 0  # index in config.ALLOCATIONS; per-rotor clipping to [0, f_max] (paper-literal)
 ALLOCATION_YAW_LAST = 1  # f, M1, M2 first, then the largest feasible fraction of M3 (§15 Q13, §16)
@@ -40,6 +41,17 @@ def rotor_wrench(f1, f2, f3, f4, lever, c_tau):
     m2 = lever * (f1 - f2 - f3 + f4)
     m3 = c_tau * (-f1 + f2 - f3 + f4)
     return f, (m1, m2, m3)
+
+
+@jit
+def true_rotor_rates(y, n, fcmd, dy):
+    """(60) per rotor for the true rotors of plant.actuator_errors: f' = (g f_cmd - f) / tau,
+    with ``fcmd`` (n, 12) = [commands | thrust gains g | time constants tau (s)], into ``dy``
+    over the nominal rates (rhs calls it only for such an fcmd)."""
+    for i in range(n):
+        r = rotor_base(n, i)
+        for j in range(4):
+            dy[r + j] = (fcmd[i, 4 + j] * fcmd[i, j] - y[r + j]) / fcmd[i, 8 + j]
 
 
 @jit(inline="always")

@@ -9,9 +9,10 @@ Two models behind ``PlantParams.model``:
   corrected length equation (24). The payload feels the rigid-constraint tension.
 
 Inputs, held constant over a plant step (zero-order hold):
-``fcmd`` (n, 4) rotor thrust commands, N; ``dist`` (n + 1, 6) disturbances: row 0 payload
-[Delta_x0 (inertial) N, Delta_R0 (payload body) N m], row 1 + i quadrotor i [Delta_xi (inertial)
-N, Delta_Ri (quad body) N m] (§11.5).
+``fcmd`` (n, 4) rotor thrust commands, N (or (n, 12): commands, per-rotor thrust gains and
+time constants (s) of the true rotors, :mod:`cable_yaw.plant.actuator_errors`); ``dist``
+(n + 1, 6) disturbances: row 0 payload [Delta_x0 (inertial) N, Delta_R0 (payload body) N m],
+row 1 + i quadrotor i [Delta_xi (inertial) N, Delta_Ri (quad body) N m] (§11.5).
 
 The right-hand side writes the time derivatives of every *vector* part of the state into ``dy``
 (same layout as ``y``, see :mod:`cable_yaw.plant.state`); the slots of the group parts (R0, q_i,
@@ -46,7 +47,7 @@ from cable_yaw.geometry import (
     transpose,
 )
 from cable_yaw.params import MODEL_ELASTIC_EXACT, MODEL_PAPER_RIGID_COUPLED
-from cable_yaw.plant.actuators import rotor_wrench
+from cable_yaw.plant.actuators import rotor_wrench, true_rotor_rates
 from cable_yaw.plant.state import (
     CABLE_L,
     CABLE_LDOT,
@@ -91,7 +92,8 @@ def quad_force(y, n, i):
 
 @jit
 def _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy):
-    """(21) J_i Omega_i' = M_i + Delta_Ri - Omega_i x J_i Omega_i and (60) f' = (fcmd - f)/tau_m."""
+    """(21) J_i Omega_i' = M_i + Delta_Ri - Omega_i x J_i Omega_i and (60) f' = (fcmd - f)/tau_m
+    (the true rotors of an (n, 12) fcmd: plant.actuators.true_rotor_rates, called by rhs)."""
     n = P.n
     for i in range(n):
         b = quad_base(n, i)
@@ -226,6 +228,8 @@ def rhs(y, P, fcmd, dist, dy, tension):
         for j in range(9):
             dy[b + QUAD_R + j] = 0.0
     _quadrotor_and_rotor_rates(y, P, fcmd, dist, dy)
+    if fcmd.shape[1] > 4:  # the true rotors (plant.actuator_errors): their rates over the nominal
+        true_rotor_rates(y, P.n, fcmd, dy)
 
 
 @jit

@@ -66,4 +66,5 @@ def root_attributes(result: RunResult, overrides: list[str], cfg_yaml: str) -> d
         "log_form": log_form_name(result.prepared),
         "log_dtype": log_dtype_name(result.prepared),
         "sample_hz": float(result.prepared.cfg.sim.log_hz) / result.prepared.summary_every,
+        **result.prepared.effect_attrs,  # controller_model, actuators (docs/RUNLOG.md)
     }

@@ -25,6 +25,7 @@ from cable_yaw.control.attitude import attitude_update
 from cable_yaw.control.cooperative import cooperative_update
 from cable_yaw.geometry import add, cross, matvec, row3, scale, sub
 from cable_yaw.io.schema import SCHEMA_BY_PATH
+from cable_yaw.plant.actuator_errors import remove_thrust_noise, true_rotor_inputs
 from cable_yaw.plant.actuators import rotor_wrench
 from cable_yaw.plant.aero import hold_wind
 from cable_yaw.plant.state import (
@@ -194,8 +195,10 @@ def _diverged(y, P, lim, payload_error):
 class RunModel(NamedTuple):
     """The constant parameters of a run, one bundle for the loop: plant ``P``, integrator ``S``,
     controller ``C``, reference table ``ref`` (:class:`~cable_yaw.reference.ReferenceTable`),
-    heading ``HP``, disturbances ``DP``, divergence ``lim`` and the log period ``log_every``
-    (plant steps per sample)."""
+    heading ``HP``, disturbances ``DP``, divergence ``lim``, the log period ``log_every``
+    (plant steps per sample), the controller's model ``PC`` (the bundle the cooperative and
+    attitude layers read; ``P`` itself without mismatch, cable_yaw.model_mismatch) and the thrust
+    noise ``AN`` (n_steps, n, 4) N (empty without, plant.actuator_errors)."""
 
     P: object
     S: object
@@ -205,18 +208,22 @@ class RunModel(NamedTuple):
     DP: object
     lim: DivergenceLimits
     log_every: int
+    PC: object
+    AN: np.ndarray
 
 
 class RunData(NamedTuple):
     """The mutable state of a run, written in place by the loop: plant state ``y`` (18 + 24n,),
-    controller state ``CS``, integrator workspace ``ws``, held disturbances ``dist`` (n + 1, 6)
-    and the log buffers ``LB``."""
+    controller state ``CS``, integrator workspace ``ws``, held disturbances ``dist`` (n + 1, 6),
+    the log buffers ``LB`` and the held inputs of the true rotors ``fcmd`` (n, 4), or (n, 12)
+    with per-rotor gains and time constants (plant.actuator_errors)."""
 
     y: np.ndarray
     CS: object
     ws: object
     dist: np.ndarray
     LB: LogBuffers
+    fcmd: np.ndarray
 
 
 @jit
@@ -224,7 +231,7 @@ def run_chunk(s_begin, s_end, n_log, M, D):
     """Advance the closed loop of :class:`RunModel` ``M`` on :class:`RunData` ``D`` over plant
     steps [s_begin, s_end), ``n_log`` samples logged before. Returns (next step, samples logged
     so far, status RUNNING or DIVERGED, reason code)."""
-    P, C, y, CS, LB = M.P, M.C, D.y, D.CS, D.LB
+    P, PC, C, y, CS, LB = M.P, M.PC, M.C, D.y, D.CS, D.LB
     h = M.S.h
     for s in range(s_begin, s_end):
         tau = s * h
@@ -232,13 +239,21 @@ def run_chunk(s_begin, s_end, n_log, M, D):
         if P.aero.wind:
             hold_wind(P.aero, s, D.ws.wind)  # the wind of step s, held over it (plant/aero.py)
         if s % C.coop_every == 0:
-            cooperative_update(tau, y, P, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
+            cooperative_update(tau, y, PC, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
         if s % C.att_every == 0:
-            attitude_update(y, P, C, CS)
+            attitude_update(y, PC, C, CS)
         logging = s % M.log_every == 0 and n_log < LB.tau.shape[0]
         if logging:
             _log_sample(n_log, tau, y, P, CS, D.dist, LB)
-        step(y, M.S, P, CS.rotor_cmd, D.dist, D.ws)
+        noisy = M.AN.shape[0] > 0  # the true rotors and their noise (plant.actuator_errors)
+        fcmd = (
+            true_rotor_inputs(y, CS.rotor_cmd, M.AN, s, D.fcmd)
+            if noisy or D.fcmd.shape[1] > 4
+            else CS.rotor_cmd
+        )
+        step(y, M.S, P, fcmd, D.dist, D.ws)
+        if noisy:
+            remove_thrust_noise(y, M.AN, s)
         if logging:
             for i in range(P.n):
                 LB.T[n_log, i] = D.ws.tension[i]
