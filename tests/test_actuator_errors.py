@@ -166,8 +166,10 @@ def test_drawn_rotors_are_what_the_config_asks():
     np.testing.assert_array_equal(tau, P.tau_m * (1.0 + x))
     pp = prepare(cable_yaw.compose(["actuators=example"]))
     P0 = make_plant_params(pp.cfg.plant)
-    for f in P0._fields:  # the plant's bundle is untouched
-        assert np.array_equal(np.asarray(getattr(pp.P, f)), np.asarray(getattr(P0, f))), f
+    for f in P0._fields:  # the plant's bundle is untouched (its nested aero bundle field by field)
+        a, b = getattr(pp.P, f), getattr(P0, f)
+        pairs = zip(a, b, strict=True) if hasattr(a, "_fields") else [(a, b)]
+        assert all(np.array_equal(np.asarray(x), np.asarray(y)) for x, y in pairs), f
 
 
 SHORT = ["sim.t_end=3"]

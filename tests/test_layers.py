@@ -16,6 +16,8 @@ BASE = {
     "_jit",
     "airflow",
     "config",
+    "distributions",
+    "model_mismatch",
     "geometry",
     "io",
     "monte_carlo",

@@ -66,6 +66,8 @@ def test_zero_mismatch_is_bit_identical_to_nominal():
 
 
 def _same(a, b) -> bool:
+    if isinstance(a, tuple) and hasattr(a, "_fields"):  # a nested bundle (PlantParams.aero)
+        return type(a) is type(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
     return np.array_equal(np.asarray(a), np.asarray(b))
 
 

@@ -12,11 +12,12 @@ import pytest
 from scipy import signal, stats
 
 from cable_yaw.airflow import AERO_OFF, make_aero_params
-from cable_yaw.config import DisturbanceConfig, DownwashConfig, RunConfig, StepConfig, WindConfig
+from cable_yaw.config import DisturbanceConfig, DownwashConfig, RunConfig, WindConfig
 from cable_yaw.io.schema import OPTIONAL_SCHEMA, schema_markdown
 from cable_yaw.params import make_plant_params
 from cable_yaw.plant.aero import TERM_PAYLOAD_DRAG, TERM_QUAD0, aero_terms
 from cable_yaw.plant.state import StateView
+from cable_yaw.scenario.step import StepConfig
 from cable_yaw.scenario.wind import (
     discretise,
     dryden_psd,
