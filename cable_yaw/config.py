@@ -40,6 +40,7 @@ HeadingMode = R.HEADING_MODES.enum
 ViewpointFrom = R.VIEWPOINT_FROM.enum
 LogForm = R.LOG_FORMS.enum
 LogDtype = R.LOG_DTYPES.enum
+JitterDistribution = R.JITTER_DISTRIBUTIONS.enum
 
 PLANT_MODELS = R.PLANT_MODELS.names
 INTEGRATORS = R.INTEGRATORS.names
@@ -312,6 +313,51 @@ class DisturbanceConfig:
 
 
 @dataclass
+class DelayConfig:
+    """Communication delays (``docs/MODEL.md`` §17.1), off by default: each a multiple of the plant
+    step ``sim.integrator.step`` (s), >= 0; per link a scalar (every quadrotor) or a list of n."""
+
+    command: Any = 0.0  # s: cooperative layer -> quadrotor i (u_i, b3d_i, b1c_i, R_d,i and their rates)
+    payload_sensing: float = 0.0  # s: the payload state (x0, v0, R0, Omega0) -> cooperative layer
+    cable_sensing: Any = 0.0  # s: cable i's state (q_i, omega_i, l_i) -> cooperative layer
+    attitude_sensing: Any = 0.0  # s: quadrotor i's R_i, Omega_i -> its attitude layer (onboard: usually 0)
+    # jitter J (s, multiple of the step, <= the link's delay): each read uses delay + j, j drawn per
+    # read from the distribution below on the steps of [-J, J]
+    command_jitter: Any = 0.0
+    payload_sensing_jitter: float = 0.0
+    cable_sensing_jitter: Any = 0.0
+    attitude_sensing_jitter: Any = 0.0
+    jitter_distribution: JitterDistribution = JitterDistribution.uniform  # "uniform" (discrete, on the steps)
+    seed: int = 0  # of the jitter draws (a stream of its own: the sensing noise does not depend on it)
+
+
+@dataclass
+class SensingChannels:
+    """One density per sensed quantity (``docs/MODEL.md`` §17.2); units per the field using it."""
+
+    payload_position: float = 0.0  # noise m/sqrt(Hz); bias walk m/sqrt(s)
+    payload_velocity: float = 0.0  # (m/s)/sqrt(Hz); (m/s)/sqrt(s)
+    payload_attitude: float = 0.0  # rad/sqrt(Hz); rad/sqrt(s)  (R0 exp(hat(e)), body)
+    payload_rate: float = 0.0  # (rad/s)/sqrt(Hz); (rad/s)/sqrt(s)  (Omega0, body)
+    quad_attitude: float = 0.0  # rad/sqrt(Hz); rad/sqrt(s)  (R_i exp(hat(e)), body)
+    quad_rate: float = 0.0  # (rad/s)/sqrt(Hz); (rad/s)/sqrt(s)  (Omega_i, body)
+    cable_direction: float = 0.0  # rad/sqrt(Hz); rad/sqrt(s)  (q_i on S^2, tangent)
+    cable_rate: float = 0.0  # (rad/s)/sqrt(Hz); (rad/s)/sqrt(s)  (omega_i, tangent)
+    cable_length: float = 0.0  # m/sqrt(Hz); m/sqrt(s)
+
+
+@dataclass
+class SensingConfig:
+    """Sensing errors (``docs/MODEL.md`` §17.2), off by default: what the controllers read is the
+    (delayed) truth perturbed by white noise plus a random-walk bias per axis, drawn at every
+    controller sample (period h gcd(coop_every, att_every)); each density >= 0."""
+
+    seed: int = 0  # of the noise and bias draws
+    noise_density: SensingChannels = field(default_factory=SensingChannels)  # white noise, unit/sqrt(Hz)
+    bias_walk: SensingChannels = field(default_factory=SensingChannels)  # bias random walk, unit/sqrt(s)
+
+
+@dataclass
 class DivergenceConfig:
     """A run stops as diverged when any of these is exceeded (§4.3 guard and issue 3)."""
 
@@ -351,6 +397,8 @@ class RunConfig:
     traj: TrajectoryBaseConfig = field(default_factory=TrajectoryConfig)  # a TRAJECTORY_SCHEMAS class
     heading: HeadingConfig = field(default_factory=HeadingConfig)
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
+    delay: DelayConfig = field(default_factory=DelayConfig)
+    sensing: SensingConfig = field(default_factory=SensingConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
 

@@ -242,3 +242,9 @@ LOG_DTYPES = registry(
     ("float64", 0, "datasets stored as float64"),
     ("float32", 1, "datasets stored as float32 (time and tau stay float64); metrics from float64"),
 )  # fmt: skip
+
+# ---- effects (delay, sensing): docs/MODEL.md §17 ----------------------------------------------
+JITTER_DISTRIBUTIONS = registry(
+    "delay.jitter_distribution", "JitterDistribution",
+    ("uniform", 0, "each read's extra delay uniform on the steps of [-J, J] (mean 0, variance J(J+h)/3)"),
+)  # fmt: skip

@@ -8,6 +8,8 @@ defaults:
   - gains: paper
   - traj: slow
   - disturbance: paper
+  - delay: none
+  - sensing: none
   - sim: default
   - override hydra/sweeper: cable_yaw  # Hydra's basic sweeper, composing each job once (hydra_plugins/)
   - _self_

@@ -144,7 +144,29 @@ SCHEMA: tuple[DatasetSpec, ...] = (
     _d("errors/quadrotor_heading", Nn, "rad", "none", "arccos(clip(b1c . b1)), b1c = R_d,i e1 (64)"),
     _d("errors/cable_swing", Nn, "rad", "none", "alpha_i = arccos(clip(q_i . e3)) (65)"),
 )
-SCHEMA_BY_PATH: dict[str, DatasetSpec] = {s.path: s for s in SCHEMA}
+#: Datasets a full log holds only when an effect that is off by default was on (docs/MODEL.md §17):
+#: ``measured/*`` (and ``delays/*_sensing``) with a sensing delay or sensing errors, ``received/*``
+#: (and ``delays/command``) with a command delay. A summary log never holds them.
+OPTIONAL_SCHEMA: tuple[DatasetSpec, ...] = (
+    _d("measured/payload_position", N3, "m", "inertial", "x0 as the controllers read it (delayed, with errors)"),
+    _d("measured/payload_velocity", N3, "m/s", "inertial", "v0 as the controllers read it"),
+    _d("measured/payload_angular_velocity", N3, "rad/s", "body", "Omega0 as the controllers read it"),
+    _d("measured/payload_attitude", N33, "1", "inertial", "R0 as the controllers read it (a rotation)"),
+    _d("measured/cable_direction", Nn3, "1", "inertial", "q_i as the controllers read it (unit vector)"),
+    _d("measured/cable_angular_velocity", Nn3, "rad/s", "inertial", "omega_i as the controllers read it"),
+    _d("measured/cable_length", Nn, "m", "none", "l_i as the controllers read it"),
+    _d("measured/quadrotor_attitude", Nn33, "1", "inertial", "R_i as the controllers read it (a rotation)"),
+    _d("measured/quadrotor_angular_velocity", Nn3, "rad/s", "body", "Omega_i as the controllers read it"),
+    _d("delays/payload_sensing", ("N",), "s", "none", "delay of the payload state read last (0 without)"),
+    _d("delays/cable_sensing", Nn, "s", "none", "delay of cable i's state read last"),
+    _d("delays/attitude_sensing", Nn, "s", "none", "delay of quadrotor i's R_i, Omega_i read last"),
+    _d("received/force_command", Nn3, "N", "inertial", "u_i as quadrotor i received it (delayed)"),
+    _d("received/attitude_desired", Nn33, "1", "inertial", "R_d,i as quadrotor i received it"),
+    _d("delays/command", Nn, "s", "none", "delay of the command quadrotor i received last"),
+)
+OPTIONAL_PATHS: frozenset[str] = frozenset(s.path for s in OPTIONAL_SCHEMA)
+ALL_SCHEMA: tuple[DatasetSpec, ...] = (*SCHEMA, *OPTIONAL_SCHEMA)
+SCHEMA_BY_PATH: dict[str, DatasetSpec] = {s.path: s for s in ALL_SCHEMA}
 ERROR_PATHS: tuple[str, ...] = tuple(s.path for s in SCHEMA if s.path.startswith("errors/"))
 
 #: The log forms (``sim.log``): ``full`` holds every dataset of :data:`SCHEMA`; ``summary`` only
@@ -209,11 +231,25 @@ ALL_ROOT_ATTRIBUTES = (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES)
 ROOT_ATTRIBUTES_BY_NAME: dict[str, AttrSpec] = {a.name: a for a in ALL_ROOT_ATTRIBUTES}
 
 
-def schema_markdown() -> str:
-    """The datasets of :data:`SCHEMA` as a Markdown table (path, shape, units, frame, meaning)."""
+def _markdown_table(specs: Sequence[DatasetSpec]) -> list[str]:
     rows = ["| dataset | shape | units | frame | meaning |", "|---|---|---|---|---|"]
-    rows += [f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in SCHEMA]
+    return rows + [f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in specs]
+
+
+def schema_markdown() -> str:
+    """The datasets of :data:`SCHEMA` as a Markdown table (path, shape, units, frame, meaning),
+    then those of :data:`OPTIONAL_SCHEMA` as a second one."""
+    rows = _markdown_table(SCHEMA)
+    rows += ["", "### Optional datasets (effects, `docs/MODEL.md` §17)", "",
+             "Present in a full log exactly when their effect was on (never in a summary log).", ""]
+    rows += _markdown_table(OPTIONAL_SCHEMA)
     return "\n".join(rows) + "\n"
+
+
+def form_holds(path: str, form: str) -> bool:
+    """Whether a log of the form ``form`` may hold the dataset ``path`` (the optional datasets
+    only a full log, and there only when their effect was on)."""
+    return path in FORM_PATHS[form] or (form == "full" and path in OPTIONAL_PATHS)
 
 
 # --------------------------------------------------------------------------------------------
@@ -428,7 +464,7 @@ def _check_datasets(
     unknown = sorted(set(data) - set(SCHEMA_BY_PATH))
     if unknown:
         raise RunLogError(f"unknown dataset(s): {', '.join(unknown)}")
-    foreign = [p for p in data if p not in paths]
+    foreign = [p for p in data if not form_holds(p, form)]
     if foreign:
         raise RunLogError(f"a {form} log holds no dataset(s) {', '.join(foreign[:6])}")
     missing = [p for p in paths if p not in data]
@@ -438,8 +474,8 @@ def _check_datasets(
 
     out: dict[str, np.ndarray] = {}
     N = -1
-    for spec in SCHEMA:
-        if spec.path not in paths:
+    for spec in ALL_SCHEMA:
+        if spec.path not in data:
             continue
         raw = np.asarray(data[spec.path])
         if raw.dtype.kind not in "biuf":
@@ -628,7 +664,7 @@ def write_run(
                 if a.name in stored:
                     f.attrs[a.name] = stored[a.name]
             groups: dict[str, h5py.Group] = {"": f}
-            for spec in SCHEMA:
+            for spec in ALL_SCHEMA:
                 if spec.path not in data:
                     continue
                 group_name, _, name = spec.path.rpartition("/")
@@ -777,7 +813,7 @@ def _check_declared_sizes(f: h5py.File, n: int) -> None:
         raise RunLogError("dataset 'time' is missing or not (N,)")
     N = int(time_ds.shape[0])
     total = 0
-    for spec in SCHEMA:
+    for spec in ALL_SCHEMA:
         ds = f.get(spec.path)
         if not isinstance(ds, h5py.Dataset):
             continue  # reported as missing (or foreign to the form) by the reader
@@ -814,12 +850,14 @@ def load_run(path: str | os.PathLike[str]) -> RunLog:
             _check_declared_sizes(f, parsed["n_quadrotors"])
             form, stored_dtype = parsed["log_form"], np.dtype(parsed["log_dtype"])
             raw: dict[str, np.ndarray] = {}
-            for spec in SCHEMA:
-                if spec.path not in FORM_PATHS[form]:
+            for spec in ALL_SCHEMA:
+                if not form_holds(spec.path, form):
                     if spec.path in f:
                         raise RunLogError(f"a {form} log holds no dataset '{spec.path}'")
                     continue
                 if spec.path not in f:
+                    if spec.path in OPTIONAL_PATHS:
+                        continue
                     raise RunLogError(f"missing dataset '{spec.path}'")
                 ds = f[spec.path]
                 if not isinstance(ds, h5py.Dataset):

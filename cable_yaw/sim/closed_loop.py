@@ -6,6 +6,8 @@ Per plant step k (tau_k = k h):
    k / coop_every of the reference table (:mod:`cable_yaw.reference`, filled by the trajectory
    before the loop);
 3. every ``att_every`` steps the attitude layer and the allocation (§8-§9) -> rotor commands;
+   with delays or sensing errors on (§17, :mod:`cable_yaw.sim.effects`), both layers read the
+   measured state built at that step, and the attitude layer the commands as received;
 4. every ``log_every`` steps a log sample: the state at tau_k, the references and commands in
    force, the disturbances applied, and (after the step's first stage) the tensions at tau_k;
 5. one RKMK4 step of the plant with the rotor commands and disturbances held;
@@ -38,6 +40,8 @@ from cable_yaw.plant.state import (
     rotor_base,
 )
 from cable_yaw.scenario.disturbance import disturbance
+from cable_yaw.sim.delay import received_commands, store_commands, store_state
+from cable_yaw.sim.effects import log_effects, measure
 from cable_yaw.sim.integrator import step
 
 RUNNING, DIVERGED = 0, 1
@@ -193,8 +197,8 @@ def _diverged(y, P, lim, payload_error):
 class RunModel(NamedTuple):
     """The constant parameters of a run, one bundle for the loop: plant ``P``, integrator ``S``,
     controller ``C``, reference table ``ref`` (:class:`~cable_yaw.reference.ReferenceTable`),
-    heading ``HP``, disturbances ``DP``, divergence ``lim`` and the log period ``log_every``
-    (plant steps per sample)."""
+    heading ``HP``, disturbances ``DP``, divergence ``lim``, the log period ``log_every``
+    (plant steps per sample) and the effects ``E``."""
 
     P: object
     S: object
@@ -204,18 +208,20 @@ class RunModel(NamedTuple):
     DP: object
     lim: DivergenceLimits
     log_every: int
+    E: object  # the delays and sensing errors (cable_yaw.sim.effects.EffectParams), §17
 
 
 class RunData(NamedTuple):
     """The mutable state of a run, written in place by the loop: plant state ``y`` (18 + 24n,),
     controller state ``CS``, integrator workspace ``ws``, held disturbances ``dist`` (n + 1, 6)
-    and the log buffers ``LB``."""
+    the log buffers ``LB`` and the effects' buffers ``E``."""
 
     y: np.ndarray
     CS: object
     ws: object
     dist: np.ndarray
     LB: LogBuffers
+    E: object  # the effects' buffers (cable_yaw.sim.effects.EffectData)
 
 
 @jit
@@ -223,18 +229,31 @@ def run_chunk(s_begin, s_end, n_log, M, D):
     """Advance the closed loop of :class:`RunModel` ``M`` on :class:`RunData` ``D`` over plant
     steps [s_begin, s_end), ``n_log`` samples logged before. Returns (next step, samples logged
     so far, status RUNNING or DIVERGED, reason code)."""
-    P, C, y, CS, LB = M.P, M.C, D.y, D.CS, D.LB
+    P, C, y, CS, LB, E = M.P, M.C, D.y, D.CS, D.LB, M.E
     h = M.S.h
+    # the controllers read ym and the attitude layer CSa: the truth and CS unless an effect is on
+    ym = D.E.ym if E.measure else y
+    CSa = D.E.DD.CSa if E.DL.cmd_on else CS
     for s in range(s_begin, s_end):
         tau = s * h
         disturbance(tau, M.DP, P.n, D.dist)
+        if E.DL.sense_on:
+            store_state(s, y, D.E.DD)
+        if E.measure and s % C.att_every == 0:  # att_every divides coop_every
+            measure(s, y, P.n, E, D.E)
         if s % C.coop_every == 0:
-            cooperative_update(tau, y, P, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
+            cooperative_update(tau, ym, P, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
+            if E.DL.cmd_on:
+                store_commands(s // C.coop_every, CS, D.E.DD)
         if s % C.att_every == 0:
-            attitude_update(y, P, C, CS)
+            if E.DL.cmd_on:
+                received_commands(s, C.coop_every, E.DL, D.E.DD)
+            attitude_update(ym, P, C, CSa)
         logging = s % M.log_every == 0 and n_log < LB.tau.shape[0]
         if logging:
             _log_sample(n_log, tau, y, P, CS, D.dist, LB)
+            if E.measure or E.DL.cmd_on:
+                log_effects(n_log, P.n, E, D.E)
         step(y, M.S, P, CS.rotor_cmd, D.dist, D.ws)
         if logging:
             for i in range(P.n):

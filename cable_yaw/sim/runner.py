@@ -62,6 +62,7 @@ from cable_yaw.sim.closed_loop import (
     make_log_buffers,
     run_chunk,
 )
+from cable_yaw.sim.effects import effect_datasets, make_effect_data, make_effect_params
 from cable_yaw.sim.integrator import make_workspace
 from cable_yaw.validate import choice as _choice
 from cable_yaw.validate import fail as _fail
@@ -88,6 +89,7 @@ class Prepared:
     log_form: int = 0  # registry.LOG_FORMS id (sim.log)
     log_dtype: int = 0  # registry.LOG_DTYPES id (sim.log_dtype)
     summary_every: int = 1  # full-rate samples per summary sample (sim.log_hz / sim.summary_hz)
+    E: Any = None  # delays and sensing errors (cable_yaw.sim.effects.EffectParams)
 
 
 @dataclass
@@ -145,9 +147,10 @@ def prepare(cfg: RunConfig) -> Prepared:
     n_steps = int(round((TP.tau0 + t_end) / S.h))
     check_table_size(n_steps, C.coop_every, cfg.sim.t_end, cfg.sim.cooperative_hz)
     log_form, log_dtype, summary_every = _log_choices(cfg)
+    E = make_effect_params(cfg, P.n, S.h, C.coop_every, C.dt_att)
     return Prepared(
         cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window,
-        log_form, log_dtype, summary_every,
+        log_form, log_dtype, summary_every, E,
     )  # fmt: skip
 
 
@@ -199,10 +202,12 @@ def simulate(
     section there, so that a Ctrl-C from then on cannot lose what was simulated)."""
     P, S = pp.P, pp.S
     ref = build_reference_table(pp.TP, S.h, pp.C.coop_every, pp.n_steps)
-    M = RunModel(P, S, pp.C, ref, pp.HP, pp.DP, pp.limits, pp.log_every)
+    M = RunModel(P, S, pp.C, ref, pp.HP, pp.DP, pp.limits, pp.log_every, pp.E)
     n_log_max = -(-pp.n_steps // pp.log_every)  # samples at the steps s % log_every == 0, s < n_steps
     LB = make_log_buffers(n_log_max, P.n)
-    D = RunData(initial_state(pp), make_ctrl_state(P.n), make_workspace(P.n), np.zeros((P.n + 1, 6)), LB)
+    y0, CS = initial_state(pp), make_ctrl_state(P.n)
+    ED = make_effect_data(pp.E, P.n, y0, CS, n_log_max)
+    D = RunData(y0, CS, make_workspace(P.n), np.zeros((P.n + 1, 6)), LB, ED)
     chunk = max(1, int(round(CHUNK_SECONDS / S.h)))
     s, n_log, status, reason = 0, 0, 0, 0
     interrupted = False
@@ -224,6 +229,7 @@ def simulate(
     else:
         st, why = "completed", ""
     datasets = assemble_datasets(LB, n_log, pp)
+    datasets.update(effect_datasets(pp.E, ED, n_log))
     return RunResult(st, why, s * S.h - pp.TP.tau0, datasets, pp, wall)
 
 
