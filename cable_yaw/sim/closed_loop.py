@@ -239,13 +239,14 @@ def run_chunk(s_begin, s_end, n_log, M, D):
         disturbance(tau, M.DP, P.n, D.dist)
         if E.DL.sense_on:
             store_state(s, y, D.E.DD)
-        if E.measure and s % C.att_every == 0:  # att_every divides coop_every
-            measure(s, y, P.n, E, D.E)
-        if s % C.coop_every == 0:
+        coop, att = s % C.coop_every == 0, s % C.att_every == 0
+        if E.measure and (coop or att):
+            measure(s, y, P.n, E, D.E, coop, att)
+        if coop:
             cooperative_update(tau, ym, P, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
             if E.DL.cmd_on:
                 store_commands(s // C.coop_every, CS, D.E.DD)
-        if s % C.att_every == 0:
+        if att:
             if E.DL.cmd_on:
                 received_commands(s, C.coop_every, E.DL, D.E.DD)
             attitude_update(ym, P, C, CSa)

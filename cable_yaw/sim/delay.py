@@ -161,33 +161,30 @@ def store_state(s, y, DD):
         DD.ybuf[row, j] = y[j]
 
 
-@jit
-def delayed_state(s, y, n, DL, DD, ym):
-    """The measured state before the sensing errors: each link's slots of ``ym`` from its
-    delayed true state (link 0 the payload's 18 slots, link 1 + i cable i's 8, link 1 + n + i
-    quadrotor i's 12); the rotor states (never read by the controllers) from ``y``."""
-    L = DD.ybuf.shape[0]
-    for j in range(y.shape[0]):
-        ym[j] = y[j]
-    d = _draw(DL.sense_steps[0], DL.sense_jitter[0], DD.state)
-    DD.used_sense[0] = d
-    row = max(s - d, 0) % L
-    for j in range(18):
+@jit(inline="always")
+def _copy_link(s, link, first, count, DL, DD, ym):
+    """ym[first : first + count] from the true state of step s - (delay + jitter) of ``link``."""
+    d = _draw(DL.sense_steps[link], DL.sense_jitter[link], DD.state)
+    DD.used_sense[link] = d
+    row = max(s - d, 0) % DD.ybuf.shape[0]
+    for j in range(first, first + count):
         ym[j] = DD.ybuf[row, j]
+
+
+@jit
+def delayed_cooperative(s, n, DL, DD, ym):
+    """The slots the cooperative layer reads, before the sensing errors: the payload's 18 (link
+    0) and cable i's 8 (link 1 + i), each from its delayed true state."""
+    _copy_link(s, 0, 0, 18, DL, DD, ym)
     for i in range(n):
-        d = _draw(DL.sense_steps[1 + i], DL.sense_jitter[1 + i], DD.state)
-        DD.used_sense[1 + i] = d
-        row = max(s - d, 0) % L
-        c = cable_base(i)
-        for j in range(CABLE_STRIDE):
-            ym[c + j] = DD.ybuf[row, c + j]
+        _copy_link(s, 1 + i, cable_base(i), CABLE_STRIDE, DL, DD, ym)
+
+
+@jit
+def delayed_attitude(s, n, DL, DD, ym):
+    """The slots the attitude layer reads: quadrotor i's 12 (link 1 + n + i), delayed."""
     for i in range(n):
-        d = _draw(DL.sense_steps[1 + n + i], DL.sense_jitter[1 + n + i], DD.state)
-        DD.used_sense[1 + n + i] = d
-        row = max(s - d, 0) % L
-        b = quad_base(n, i)
-        for j in range(QUAD_STRIDE):
-            ym[b + j] = DD.ybuf[row, b + j]
+        _copy_link(s, 1 + n + i, quad_base(n, i), QUAD_STRIDE, DL, DD, ym)
 
 
 @jit

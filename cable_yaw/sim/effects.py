@@ -4,9 +4,10 @@ the compiled loop, and their optional log datasets.
 
 Off by default: with every delay and density 0 the loop passes the true state ``y`` and the
 controller state itself to the controllers and logs nothing more (every default log is
-unchanged). When on, the controllers read the measured copy ``ym``, built once per attitude
-sample (period dt_att, which divides the cooperative period): each link's delayed true state,
-then the sensing errors; the plant integrates the truth.
+unchanged). When on, the controllers read the measured copy ``ym``: the slots each layer reads
+are rebuilt at that layer's updates (the payload's and the cables' at the cooperative rate, the
+quadrotors' at the attitude rate), from each link's delayed true state, then the sensing errors;
+the plant integrates the truth.
 """
 
 from __future__ import annotations
@@ -18,7 +19,9 @@ import numpy as np
 from cable_yaw._jit import jit
 from cable_yaw.io.runlog import SCHEMA_BY_PATH
 from cable_yaw.plant.state import (
+    CABLE0,
     CABLE_L,
+    CABLE_STRIDE,
     CABLE_Q,
     CABLE_W,
     QUAD_R,
@@ -30,8 +33,22 @@ from cable_yaw.plant.state import (
     cable_base,
     quad_base,
 )
-from cable_yaw.sim.delay import DelayData, DelayParams, delayed_state, make_delay_data, make_delay_params
-from cable_yaw.sim.sensing import SensingData, SensingParams, make_sensing_data, make_sensing_params, perturb
+from cable_yaw.sim.delay import (
+    DelayData,
+    DelayParams,
+    delayed_attitude,
+    delayed_cooperative,
+    make_delay_data,
+    make_delay_params,
+)
+from cable_yaw.sim.sensing import (
+    SensingData,
+    SensingParams,
+    make_sensing_data,
+    make_sensing_params,
+    perturb_attitude,
+    perturb_cooperative,
+)
 
 # The optional log datasets (cable_yaw.io.runlog.OPTIONAL_SCHEMA): EffectLog field, schema path,
 # and the effect that writes it ("measured": any sensing delay or error; "commands": a command delay)
@@ -79,11 +96,12 @@ class EffectData(NamedTuple):
     EL: EffectLog
 
 
-def make_effect_params(cfg: Any, n: int, h: float, coop_every: int, dt_att: float) -> EffectParams:
+def make_effect_params(cfg: Any, n: int, h: float, coop_every: int, att_every: int) -> EffectParams:
     """Validated :class:`EffectParams` from a RunConfig's ``delay`` and ``sensing`` (raises
     ParameterError naming the field)."""
     DL = make_delay_params(cfg.delay, n, h, coop_every)
-    SP = make_sensing_params(cfg.sensing, dt_att)
+    dt_coop, dt_att = coop_every * h, att_every * h
+    SP = make_sensing_params(cfg.sensing, dt_coop, dt_att)
     return EffectParams(DL.sense_on or SP.on, DL, SP, float(h))
 
 
@@ -100,16 +118,27 @@ def make_effect_data(E: EffectParams, n: int, y0: np.ndarray, CS: Any, N: int) -
 
 
 @jit
-def measure(s, y, n, E, ED):
-    """Build the measured state ``ED.ym`` at plant step s: the delayed truth (or the truth), then
-    one sample of the sensing errors."""
-    if E.DL.sense_on:
-        delayed_state(s, y, n, E.DL, ED.DD, ED.ym)
-    else:
-        for j in range(y.shape[0]):
-            ED.ym[j] = y[j]
-    if E.SP.on:
-        perturb(ED.ym, n, E.SP, ED.SD)
+def measure(s, y, n, E, ED, coop, att):
+    """Build the measured state ``ED.ym`` at plant step s: with ``coop`` the slots the
+    cooperative layer reads (payload, cables), with ``att`` those the attitude layer reads
+    (quadrotors): the delayed truth (or the truth), then one sample of their sensing errors."""
+    ym = ED.ym
+    if coop:
+        if E.DL.sense_on:
+            delayed_cooperative(s, n, E.DL, ED.DD, ym)
+        else:
+            for j in range(CABLE0 + CABLE_STRIDE * n):
+                ym[j] = y[j]
+        if E.SP.on:
+            perturb_cooperative(ym, n, E.SP, ED.SD)
+    if att:
+        if E.DL.sense_on:
+            delayed_attitude(s, n, E.DL, ED.DD, ym)
+        else:
+            for j in range(quad_base(n, 0), quad_base(n, n)):
+                ym[j] = y[j]
+        if E.SP.on:
+            perturb_attitude(ym, n, E.SP, ED.SD)
 
 
 @jit

@@ -147,7 +147,7 @@ def prepare(cfg: RunConfig) -> Prepared:
     n_steps = int(round((TP.tau0 + t_end) / S.h))
     check_table_size(n_steps, C.coop_every, cfg.sim.t_end, cfg.sim.cooperative_hz)
     log_form, log_dtype, summary_every = _log_choices(cfg)
-    E = make_effect_params(cfg, P.n, S.h, C.coop_every, C.dt_att)
+    E = make_effect_params(cfg, P.n, S.h, C.coop_every, C.att_every)
     return Prepared(
         cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window,
         log_form, log_dtype, summary_every, E,

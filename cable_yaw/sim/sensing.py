@@ -1,7 +1,9 @@
 """Sensing errors (``docs/MODEL.md`` §17.2): white noise plus a random-walk bias on what the
 controllers read, applied to the measured copy of the state at every controller sample.
 
-Per axis of a channel, at sample k = 1, 2, ... (period dt = the attitude period, s):
+Per axis of a channel, at sample k = 1, 2, ... (period dt, s: that of the layer that reads the
+channel, the cooperative layer's for the payload and the cables, the attitude layer's for the
+quadrotors' attitudes and rates):
 
     b_k = b_{k-1} + K sqrt(dt) xi_k,   b_0 = 0      (bias random walk, K in unit/sqrt(s))
     e_k = b_k + (N / sqrt(dt)) eta_k               (white noise of density N in unit/sqrt(Hz))
@@ -59,14 +61,16 @@ class SensingParams(NamedTuple):
     """``on``: any density > 0; per-sample standard deviations (per axis) of the white noise
     ``sig0`` (4,) / ``sigq`` (5,) = N / sqrt(dt) and of the bias increments ``walk0`` / ``walkq``
     = K sqrt(dt), payload / quadrotor channels (:data:`PAYLOAD_CHANNELS`, :data:`QUAD_CHANNELS`);
-    ``dt`` the sample period (s); ``seed``."""
+    ``dt_coop`` the sample period of the payload's and the cables' channels (read by the
+    cooperative layer), ``dt_att`` that of the quadrotors' (attitude layer), s; ``seed``."""
 
     on: bool
     sig0: np.ndarray
     walk0: np.ndarray
     sigq: np.ndarray
     walkq: np.ndarray
-    dt: float
+    dt_coop: float
+    dt_att: float
     seed: int
 
 
@@ -87,9 +91,9 @@ def seed_value(field: str, value: object) -> int:
     return int(value)
 
 
-def make_sensing_params(cfg: SensingConfig, dt: float) -> SensingParams:
-    """Validated :class:`SensingParams` for the sample period ``dt`` (s): every density >= 0,
-    noise in unit/sqrt(Hz), bias random walk in unit/sqrt(s)."""
+def make_sensing_params(cfg: SensingConfig, dt_coop: float, dt_att: float) -> SensingParams:
+    """Validated :class:`SensingParams` for the cooperative and attitude periods (s): every
+    density >= 0, noise in unit/sqrt(Hz), bias random walk in unit/sqrt(s)."""
     cfg = cfg or SensingConfig()
 
     def densities(channels, group: str, per: str) -> np.ndarray:
@@ -105,8 +109,10 @@ def make_sensing_params(cfg: SensingConfig, dt: float) -> SensingParams:
     kq = densities(QUAD_CHANNELS, "bias_walk", "s")
     seed = seed_value("sensing.seed", cfg.seed)
     on = bool(np.any(n0 > 0) or np.any(k0 > 0) or np.any(nq > 0) or np.any(kq > 0))
-    rdt = math.sqrt(dt)
-    return SensingParams(on, n0 / rdt, k0 * rdt, nq / rdt, kq * rdt, float(dt), seed)
+    # each channel sampled at the rate of the layer that reads it
+    dtq = np.array([dt_att, dt_att, dt_coop, dt_coop, dt_coop])
+    r0, rq = math.sqrt(dt_coop), np.sqrt(dtq)
+    return SensingParams(on, n0 / r0, k0 * r0, nq / rq, kq * rq, float(dt_coop), float(dt_att), seed)
 
 
 def make_sensing_data(SP: SensingParams, n: int) -> SensingData:
@@ -137,9 +143,9 @@ def _on(sig, walk, c):
 
 
 @jit
-def perturb(ym, n, SP, SD):
-    """Apply one sample of the sensing errors to the measured state ``ym`` (18 + 24n,) in place,
-    channel by channel in a fixed order (payload, then quadrotor/cable 0..n-1); a channel whose
+def perturb_cooperative(ym, n, SP, SD):
+    """One sample of the errors of what the cooperative layer reads (the payload's, then cable
+    0..n-1's channels), applied to the measured state ``ym`` (18 + 24n,) in place; a channel whose
     densities are both 0 is left exact and draws nothing."""
     for c in range(4):
         if not _on(SP.sig0, SP.walk0, c):
@@ -151,28 +157,36 @@ def perturb(ym, n, SP, SD):
             off = SLOT_X0 if c == P_POS else SLOT_V0 if c == P_VEL else SLOT_W0
             for j in range(3):
                 ym[off + j] += e[j]
-    sig, walk = SP.sigq, SP.walkq
+    sig, walk, B = SP.sigq, SP.walkq, SD.biasq
     for i in range(n):
-        b = quad_base(n, i)
         cb = cable_base(i)
-        if _on(sig, walk, Q_ATT):
-            e = _error(SD.biasq, i, Q_ATT, sig[Q_ATT], walk[Q_ATT], 3, SD.state, SD.spare)
-            store33(ym, b + QUAD_R, rotate_right(load33(ym, b + QUAD_R), e))
-        if _on(sig, walk, Q_RATE):
-            e = _error(SD.biasq, i, Q_RATE, sig[Q_RATE], walk[Q_RATE], 3, SD.state, SD.spare)
-            for j in range(3):
-                ym[b + QUAD_W + j] += e[j]
         q = load3(ym, cb + CABLE_Q)
         w = load3(ym, cb + CABLE_W)
         dir_on = _on(sig, walk, C_DIR)
         phi = (0.0, 0.0, 0.0)
         if dir_on:
-            phi = perp(q, _error(SD.biasq, i, C_DIR, sig[C_DIR], walk[C_DIR], 3, SD.state, SD.spare))
+            phi = perp(q, _error(B, i, C_DIR, sig[C_DIR], walk[C_DIR], 3, SD.state, SD.spare))
             store3(ym, cb + CABLE_Q, rotate_left(phi, q))
         if _on(sig, walk, C_RATE):
-            w = add(w, perp(q, _error(SD.biasq, i, C_RATE, sig[C_RATE], walk[C_RATE], 3, SD.state, SD.spare)))
-        if dir_on:
+            w = add(w, perp(q, _error(B, i, C_RATE, sig[C_RATE], walk[C_RATE], 3, SD.state, SD.spare)))
+        if dir_on:  # carried with q's perturbation: omega_m stays normal to q_m
             w = rotate_left(phi, w)
         store3(ym, cb + CABLE_W, w)
         if _on(sig, walk, C_LEN):
-            ym[cb + CABLE_L] += _error(SD.biasq, i, C_LEN, sig[C_LEN], walk[C_LEN], 1, SD.state, SD.spare)[0]
+            ym[cb + CABLE_L] += _error(B, i, C_LEN, sig[C_LEN], walk[C_LEN], 1, SD.state, SD.spare)[0]
+
+
+@jit
+def perturb_attitude(ym, n, SP, SD):
+    """One sample of the errors of what the attitude layer reads (quadrotor 0..n-1's R_i,
+    Omega_i), applied to ``ym`` in place."""
+    sig, walk, B = SP.sigq, SP.walkq, SD.biasq
+    for i in range(n):
+        b = quad_base(n, i)
+        if _on(sig, walk, Q_ATT):
+            e = _error(B, i, Q_ATT, sig[Q_ATT], walk[Q_ATT], 3, SD.state, SD.spare)
+            store33(ym, b + QUAD_R, rotate_right(load33(ym, b + QUAD_R), e))
+        if _on(sig, walk, Q_RATE):
+            e = _error(B, i, Q_RATE, sig[Q_RATE], walk[Q_RATE], 3, SD.state, SD.spare)
+            for j in range(3):
+                ym[b + QUAD_W + j] += e[j]
