@@ -176,3 +176,15 @@ def test_bad_delay_exits_2_before_writing(tmp_path):
     lines = p.stderr.strip().splitlines()
     assert p.returncode == 2 and len(lines) == 1 and "delay.cable_sensing_jitter" in lines[0], p.stderr
     assert not out.exists()
+
+
+def test_the_optional_datasets_round_trip_through_run_h5_and_a_summary_drops_them(tmp_path):
+    effects = ["delay.command=0.004", "sensing.noise_density.payload_position=1e-4"]
+    pp = runner.prepare(cable_yaw.compose([*BASE, *effects]))
+    r = runner.run(pp, tmp_path / "full", show=False, fsync=False)
+    log = cable_yaw.load_run(r.path)
+    for path in ("measured/payload_position", "received/force_command", "delays/command"):
+        assert np.array_equal(log[path], r.datasets[path]) and log.units(path)
+    pp = runner.prepare(cable_yaw.compose([*BASE, *effects, "sim.log=summary"]))
+    log = cable_yaw.load_run(runner.run(pp, tmp_path / "summary", show=False, fsync=False).path)
+    assert not [k for k in log.keys() if k.split("/")[0] in OPTIONAL_GROUPS]

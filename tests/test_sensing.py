@@ -279,7 +279,9 @@ def test_same_seed_same_bits_other_seed_other_bits(noisy):
     again = _noisy_run([])
     assert all(np.array_equal(again.datasets[k], v) for k, v in noisy.datasets.items())
     other = _noisy_run(["sensing.seed=1"])
-    assert not np.array_equal(other.datasets["measured/payload_position"], noisy.datasets["measured/payload_position"])
+    assert not np.array_equal(
+        other.datasets["measured/payload_position"], noisy.datasets["measured/payload_position"]
+    )
 
 
 def test_zero_densities_are_bit_identical_and_log_nothing_more():
@@ -318,7 +320,9 @@ def test_bad_density_exits_2_before_writing(tmp_path):
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     lines = p.stderr.strip().splitlines()
-    assert p.returncode == 2 and len(lines) == 1 and "sensing.noise_density.cable_length" in lines[0], p.stderr
+    assert p.returncode == 2 and len(lines) == 1 and "sensing.noise_density.cable_length" in lines[0], (
+        p.stderr
+    )
     assert not out.exists()
 
 

@@ -148,7 +148,13 @@ SCHEMA: tuple[DatasetSpec, ...] = (
 #: ``measured/*`` (and ``delays/*_sensing``) with a sensing delay or sensing errors, ``received/*``
 #: (and ``delays/command``) with a command delay. A summary log never holds them.
 OPTIONAL_SCHEMA: tuple[DatasetSpec, ...] = (
-    _d("measured/payload_position", N3, "m", "inertial", "x0 as the controllers read it (delayed, with errors)"),
+    _d(
+        "measured/payload_position",
+        N3,
+        "m",
+        "inertial",
+        "x0 as the controllers read it (delayed, with errors)",
+    ),
     _d("measured/payload_velocity", N3, "m/s", "inertial", "v0 as the controllers read it"),
     _d("measured/payload_angular_velocity", N3, "rad/s", "body", "Omega0 as the controllers read it"),
     _d("measured/payload_attitude", N33, "1", "inertial", "R0 as the controllers read it (a rotation)"),
@@ -233,15 +239,22 @@ ROOT_ATTRIBUTES_BY_NAME: dict[str, AttrSpec] = {a.name: a for a in ALL_ROOT_ATTR
 
 def _markdown_table(specs: Sequence[DatasetSpec]) -> list[str]:
     rows = ["| dataset | shape | units | frame | meaning |", "|---|---|---|---|---|"]
-    return rows + [f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in specs]
+    return rows + [
+        f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in specs
+    ]
 
 
 def schema_markdown() -> str:
     """The datasets of :data:`SCHEMA` as a Markdown table (path, shape, units, frame, meaning),
     then those of :data:`OPTIONAL_SCHEMA` as a second one."""
     rows = _markdown_table(SCHEMA)
-    rows += ["", "### Optional datasets (effects, `docs/MODEL.md` §17)", "",
-             "Present in a full log exactly when their effect was on (never in a summary log).", ""]
+    rows += [
+        "",
+        "### Optional datasets (effects, `docs/MODEL.md` §17)",
+        "",
+        "Present in a full log exactly when their effect was on (never in a summary log).",
+        "",
+    ]
     rows += _markdown_table(OPTIONAL_SCHEMA)
     return "\n".join(rows) + "\n"
 

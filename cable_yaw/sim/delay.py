@@ -115,8 +115,8 @@ def make_delay_params(cfg: DelayConfig, n: int, h: float, coop_every: int) -> De
         bad = np.flatnonzero(j > d)
         if bad.size:
             value = getattr(cfg, f"{name}_jitter")
-            _fail(f"delay.{name}_jitter", value,
-                  f"must lie in [0, delay.{name}] (= {d[bad[0]] * h:g} s): a read cannot be of the future")  # fmt: skip
+            limit = f"[0, delay.{name}] (= {d[bad[0]] * h:g} s)"
+            _fail(f"delay.{name}_jitter", value, f"must lie in {limit}: a read cannot be of the future")
     dist = R.JITTER_DISTRIBUTIONS.get(cfg.jitter_distribution, "delay.jitter_distribution").id
     return DelayParams(
         sense_on=bool(np.any(sense > 0)),

@@ -21,8 +21,8 @@ from cable_yaw.io.runlog import SCHEMA_BY_PATH
 from cable_yaw.plant.state import (
     CABLE0,
     CABLE_L,
-    CABLE_STRIDE,
     CABLE_Q,
+    CABLE_STRIDE,
     CABLE_W,
     QUAD_R,
     QUAD_W,
@@ -113,7 +113,9 @@ def effect_groups(E: EffectParams) -> dict[str, bool]:
 def make_effect_data(E: EffectParams, n: int, y0: np.ndarray, CS: Any, N: int) -> EffectData:
     """Buffers for a run of N log samples starting from the state ``y0``."""
     on = effect_groups(E)
-    EL = EffectLog(*(np.zeros(SCHEMA_BY_PATH[p].expected_shape(N if on[g] else 0, n)) for _, p, g in EFFECT_LOG_LAYOUT))
+    EL = EffectLog(
+        *(np.zeros(SCHEMA_BY_PATH[p].expected_shape(N if on[g] else 0, n)) for _, p, g in EFFECT_LOG_LAYOUT)
+    )
     return EffectData(y0.copy(), make_delay_data(E.DL, n, y0.shape[0], CS), make_sensing_data(E.SP, n), EL)
 
 
