@@ -156,7 +156,7 @@ def test_jitter_seed_reproduces_bits_and_another_seed_differs(jittered):
         ("delay.cable_sensing=[0.002, 0.004]", "delay.cable_sensing"),  # n = 4 values needed
         ("delay.attitude_sensing=20.0", "delay.attitude_sensing"),  # beyond MAX_DELAY
         ("delay.payload_sensing=nan", "delay.payload_sensing"),
-        ("delay.command_jitter=0.004", "delay.command_jitter"),  # larger than its delay (0)
+        ("delay.command_jitter=0.004", "delay.command_jitter"),  # larger than its delay, 0
         ("delay.seed=-1", "delay.seed"),
     ],
 )

@@ -26,6 +26,7 @@ from cable_yaw.sim.runner import config_yaml, prepare, simulate
 
 # where each choice lands in the prepared parameters (None: folded into other values)
 KERNEL_VALUE = {
+    "delay.jitter_distribution": lambda pp: pp.E.DL.distribution,
     "plant.model": lambda pp: pp.P.model,
     "sim.integrator.method": lambda pp: pp.S.method,
     "controller.name": lambda pp: pp.C.controller,

@@ -16,6 +16,7 @@ from cable_yaw.io import runlog
 from cable_yaw.io.runlog import (
     ERROR_PATHS,
     OPTIONAL_ROOT_ATTRIBUTES,
+    OPTIONAL_SCHEMA,
     ROOT_ATTRIBUTES,
     SCHEMA,
     SCHEMA_ID,
@@ -98,9 +99,10 @@ def test_schema_is_the_contract():
 
 def test_schema_markdown_lists_every_dataset():
     table = schema_markdown()
-    for s in SCHEMA:
+    for s in (*SCHEMA, *OPTIONAL_SCHEMA):
         assert f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} |" in table
-    assert table.count("\n") == len(SCHEMA) + 2
+    # two tables (header + rows each) and the 5 lines introducing the optional one
+    assert table.count("\n") == len(SCHEMA) + len(OPTIONAL_SCHEMA) + 2 + 5 + 2
 
 
 # --------------------------------------------------------------------------------------------

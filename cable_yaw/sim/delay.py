@@ -38,6 +38,8 @@ MAX_DELAY = 10.0  # s: a longer "delay" is a lost link, not a delay (and its buf
 COMMAND_FIELDS = (("u", 3), ("b3d", 3), ("b3d_dot", 3), ("b3d_ddot", 3), ("b1c", 3), ("Rd", 9),
                   ("Wd", 3), ("Wd_dot", 3))  # fmt: skip
 COMMAND_WIDTH = sum(w for _, w in COMMAND_FIELDS)
+JITTER_UNIFORM = R.JITTER_DISTRIBUTIONS.id("uniform")
+DISPATCHED_JITTER = (JITTER_UNIFORM,)  # the distributions _draw implements
 
 
 class DelayParams(NamedTuple):
@@ -118,6 +120,8 @@ def make_delay_params(cfg: DelayConfig, n: int, h: float, coop_every: int) -> De
             limit = f"[0, delay.{name}] (= {d[bad[0]] * h:g} s)"
             _fail(f"delay.{name}_jitter", value, f"must lie in {limit}: a read cannot be of the future")
     dist = R.JITTER_DISTRIBUTIONS.get(cfg.jitter_distribution, "delay.jitter_distribution").id
+    if dist not in DISPATCHED_JITTER:  # a registered option _draw has no branch for
+        _fail("delay.jitter_distribution", cfg.jitter_distribution, "has no kernel (cable_yaw/sim/delay.py)")
     return DelayParams(
         sense_on=bool(np.any(sense > 0)),
         cmd_on=bool(np.any(cmd > 0)),
