@@ -229,11 +229,41 @@ def run_chunk(s_begin, s_end, n_log, M, D):
     """Advance the closed loop of :class:`RunModel` ``M`` on :class:`RunData` ``D`` over plant
     steps [s_begin, s_end), ``n_log`` samples logged before. Returns (next step, samples logged
     so far, status RUNNING or DIVERGED, reason code)."""
+    if M.E.measure or M.E.DL.cmd_on:  # delays or sensing errors (§17): the loop that has them
+        return _run_chunk_effects(s_begin, s_end, n_log, M, D)
+    P, C, y, CS, LB = M.P, M.C, D.y, D.CS, D.LB
+    h = M.S.h
+    for s in range(s_begin, s_end):
+        tau = s * h
+        disturbance(tau, M.DP, P.n, D.dist)
+        if s % C.coop_every == 0:
+            cooperative_update(tau, y, P, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
+        if s % C.att_every == 0:
+            attitude_update(y, P, C, CS)
+        logging = s % M.log_every == 0 and n_log < LB.tau.shape[0]
+        if logging:
+            _log_sample(n_log, tau, y, P, CS, D.dist, LB)
+        step(y, M.S, P, CS.rotor_cmd, D.dist, D.ws)
+        if logging:
+            for i in range(P.n):
+                LB.T[n_log, i] = D.ws.tension[i]
+            n_log += 1
+        reason = _diverged(y, P, M.lim, CS.flags[2])
+        if reason != 0:
+            return s + 1, n_log, DIVERGED, reason
+    return s_end, n_log, RUNNING, 0
+
+
+@jit
+def _run_chunk_effects(s_begin, s_end, n_log, M, D):
+    """:func:`run_chunk` with the delays and sensing errors of ``M.E`` (§17): the state is kept
+    for the sensing delays, both layers read the measured copy ``ym`` built at their updates, the
+    attitude layer the commands as received, and the optional log is sampled. A loop of its own,
+    so that the default loop above is compiled as it was (no slower, the same bits)."""
     P, C, y, CS, LB, E = M.P, M.C, D.y, D.CS, D.LB, M.E
     h = M.S.h
-    # the controllers read ym and the attitude layer CSa: the truth and CS unless an effect is on
     ym = D.E.ym if E.measure else y
-    CSa = D.E.DD.CSa if E.DL.cmd_on else CS
+    CSa = D.E.DD.CSa  # CS itself without command delays
     for s in range(s_begin, s_end):
         tau = s * h
         disturbance(tau, M.DP, P.n, D.dist)
@@ -253,8 +283,7 @@ def run_chunk(s_begin, s_end, n_log, M, D):
         logging = s % M.log_every == 0 and n_log < LB.tau.shape[0]
         if logging:
             _log_sample(n_log, tau, y, P, CS, D.dist, LB)
-            if E.measure or E.DL.cmd_on:
-                log_effects(n_log, P.n, E, D.E)
+            log_effects(n_log, P.n, E, D.E)
         step(y, M.S, P, CS.rotor_cmd, D.dist, D.ws)
         if logging:
             for i in range(P.n):
