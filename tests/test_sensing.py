@@ -5,9 +5,11 @@ measurements that stay on SO(3) and S^2, zero densities bit-identical, seeds, ba
 
 from __future__ import annotations
 
+import hashlib
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -330,3 +332,19 @@ def test_hat_of_the_reference_log_inverts_exp():
     """The test's own log (used above) inverts geometry's exp."""
     th = np.array([0.3, -0.2, 0.1])
     assert np.allclose(vee_np(_log_np(exp_so3_np(th))), th) and np.allclose(hat_np(th), -hat_np(th).T)
+
+
+def test_another_process_draws_the_same_bits(noisy):
+    """The generator's state lives in the run's data: a fresh process (as a launcher's worker is)
+    reproduces the measured state bit for bit."""
+    code = (
+        "import hashlib, sys, cable_yaw\n"
+        "from tests.test_sensing import _noisy_run\n"
+        "r = _noisy_run([])\n"
+        "print(hashlib.sha256(r.datasets['measured/quadrotor_attitude'].tobytes()).hexdigest())\n"
+    )
+    root = Path(__file__).resolve().parents[1]
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=root, timeout=600)
+    assert p.returncode == 0, p.stderr
+    want = hashlib.sha256(noisy.datasets["measured/quadrotor_attitude"].tobytes()).hexdigest()
+    assert p.stdout.strip() == want
