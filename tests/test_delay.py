@@ -4,6 +4,7 @@ documented distribution and its seed, bad values are refused with one line (exit
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 
@@ -188,3 +189,15 @@ def test_the_optional_datasets_round_trip_through_run_h5_and_a_summary_drops_the
     pp = runner.prepare(cable_yaw.compose([*BASE, *effects, "sim.log=summary"]))
     log = cable_yaw.load_run(runner.run(pp, tmp_path / "summary", show=False, fsync=False).path)
     assert not [k for k in log.keys() if k.split("/")[0] in OPTIONAL_GROUPS]
+
+
+def test_the_size_check_counts_the_optional_datasets():
+    """A command delay adds received/force_command (n x 3), received/attitude_desired (n x 9) and
+    delays/command (n) float64 values per sample to the file (and the buffers)."""
+    cfg = cable_yaw.compose(BASE)
+    pp = runner.prepare(cfg)
+    samples = math.ceil((pp.TP.tau0 + cfg.sim.t_end) * cfg.sim.log_hz) + 1  # as the check counts
+    extra = runner.check_run_size(cable_yaw.compose([*BASE, "delay.command=0.004"])) - runner.check_run_size(
+        cfg
+    )
+    assert extra == samples * pp.P.n * (3 + 9 + 1) * 8

@@ -12,6 +12,7 @@ the plant integrates the truth.
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -108,6 +109,13 @@ def make_effect_params(cfg: Any, n: int, h: float, coop_every: int, att_every: i
 def effect_groups(E: EffectParams) -> dict[str, bool]:
     """Which groups of :data:`EFFECT_LOG_LAYOUT` the run logs."""
     return {"measured": E.measure, "commands": E.DL.cmd_on}
+
+
+def optional_log_values(cfg: Any, n: int, h: float) -> int:
+    """Values per log sample of the optional datasets a run of ``cfg`` (a RunConfig) logs, for
+    the size checks (raises ParameterError as :func:`make_effect_params`)."""
+    on = effect_groups(make_effect_params(cfg, n, h, 1, 1))
+    return sum(math.prod(SCHEMA_BY_PATH[p].expected_shape(1, n)) for _, p, g in EFFECT_LOG_LAYOUT if on[g])
 
 
 def make_effect_data(E: EffectParams, n: int, y0: np.ndarray, CS: Any, N: int) -> EffectData:

@@ -62,7 +62,7 @@ from cable_yaw.sim.closed_loop import (
     make_log_buffers,
     run_chunk,
 )
-from cable_yaw.sim.effects import effect_datasets, make_effect_data, make_effect_params
+from cable_yaw.sim.effects import effect_datasets, make_effect_data, make_effect_params, optional_log_values
 from cable_yaw.sim.integrator import make_workspace
 from cable_yaw.validate import choice as _choice
 from cable_yaw.validate import fail as _fail
@@ -397,7 +397,10 @@ def _check_size(cfg: RunConfig, h: float, TP: Any, n: int, out_dir: str | Path |
     form, dtype, every = _log_choices(cfg)
     form_name, dtype_name = _option_name(R.LOG_FORMS, form), _option_name(R.LOG_DTYPES, dtype)
     file_bytes = log_file_bytes(samples, n, form_name, dtype_name, every)
-    per_sample = log_values_per_sample(n) * 8  # the full-rate float64 buffers the metrics need
+    extra = optional_log_values(cfg, n, h)  # the datasets of delays and sensing errors (§17)
+    if form_name == "full":
+        file_bytes += samples * extra * np.dtype(dtype_name).itemsize
+    per_sample = (log_values_per_sample(n) + extra) * 8  # the full-rate float64 buffers
     # + what is written, when it is a copy (decimated or cast) rather than the buffers themselves
     copy = file_bytes if stores_metrics(form_name, dtype_name) else 0
     need = samples * per_sample + copy
