@@ -59,5 +59,5 @@ def test_an_unregistered_plant_model_cannot_run_as_another():
 
 
 def test_the_loop_takes_two_bundles():
-    assert RunModel._fields == ("P", "S", "C", "ref", "HP", "DP", "lim", "log_every")
-    assert RunData._fields == ("y", "CS", "ws", "dist", "LB")
+    assert RunModel._fields == ("P", "S", "C", "ref", "HP", "DP", "lim", "log_every", "E")
+    assert RunData._fields == ("y", "CS", "ws", "dist", "LB", "E")
