@@ -309,6 +309,11 @@ LOG_DTYPES = registry(
     ("float32", 1, "datasets stored as float32 (time and tau stay float64); metrics from float64"),
 )  # fmt: skip
 
+# ---- effects (delay, sensing): docs/MODEL.md §19 ----------------------------------------------
+JITTER_DISTRIBUTIONS = registry(
+    "delay.jitter_distribution", "JitterDistribution",
+    ("uniform", 0, "each read's extra delay uniform on the steps of [-J, J] (mean 0, variance J(J+h)/3)"),
+)  # fmt: skip
 
 # --------------------------------------------------------------------------------------------
 # The attitude layer's controller dispatch, as source text (written and imported by

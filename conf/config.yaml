@@ -12,6 +12,8 @@ defaults:
   - downwash: none
   - mismatch: none
   - actuators: none
+  - delay: none
+  - sensing: none
   - sim: default
   - override hydra/sweeper: cable_yaw  # Hydra's basic sweeper, composing each job once (hydra_plugins/)
   - _self_

@@ -35,10 +35,10 @@ from cable_yaw.io.atomic import atomic_write, jsonable, plain_data
 from cable_yaw.io.schema import (
     ALL_ROOT_ATTRIBUTES,
     ALL_SCHEMA,
-    FORM_OPTIONAL_PATHS,
     FORM_PATHS,
     LOG_DTYPES,
     LOG_FORMS,
+    OPTIONAL_PATHS,
     ROOT_ATTRIBUTES,
     ROOT_ATTRIBUTES_BY_NAME,
     SCHEMA_BY_PATH,
@@ -233,7 +233,7 @@ def _check_datasets(
     unknown = sorted(set(data) - set(SCHEMA_BY_PATH))
     if unknown:
         raise RunLogError(f"unknown dataset(s): {', '.join(unknown)}")
-    foreign = [p for p in data if p not in paths and p not in FORM_OPTIONAL_PATHS[form]]
+    foreign = [p for p in data if not form_holds(p, form)]
     if foreign:
         raise RunLogError(f"a {form} log holds no dataset(s) {', '.join(foreign[:6])}")
     missing = [p for p in paths if p not in data]
@@ -244,7 +244,7 @@ def _check_datasets(
     out: dict[str, np.ndarray] = {}
     N = -1
     for spec in ALL_SCHEMA:
-        if spec.path not in data:  # not of this form, or an optional dataset not written
+        if spec.path not in data:
             continue
         raw = np.asarray(data[spec.path])
         if raw.dtype.kind not in "biuf":
@@ -553,13 +553,13 @@ def load_run(path: str | os.PathLike[str]) -> RunLog:
             form, stored_dtype = parsed["log_form"], np.dtype(parsed["log_dtype"])
             raw: dict[str, np.ndarray] = {}
             for spec in ALL_SCHEMA:
-                if spec.path in FORM_OPTIONAL_PATHS[form] and spec.path not in f:
-                    continue  # an optional dataset of an effect that was off
                 if not form_holds(spec.path, form):
                     if spec.path in f:
                         raise RunLogError(f"a {form} log holds no dataset '{spec.path}'")
                     continue
                 if spec.path not in f:
+                    if spec.path in OPTIONAL_PATHS:
+                        continue  # an optional dataset of an effect that was off
                     raise RunLogError(f"missing dataset '{spec.path}'")
                 ds = f[spec.path]
                 if not isinstance(ds, h5py.Dataset):

@@ -113,6 +113,29 @@ OPTIONAL_SCHEMA: tuple[DatasetSpec, ...] = (
         "body",
         "moment of the rotor jets about the payload's centre (D6)",
     ),
+    # delays and sensing errors (docs/MODEL.md §19): measured/* (and delays/*_sensing) with a sensing
+    # delay or sensing errors, received/* (and delays/command) with a command delay
+    _d(
+        "measured/payload_position",
+        N3,
+        "m",
+        "inertial",
+        "x0 as the controllers read it (delayed, with errors)",
+    ),
+    _d("measured/payload_velocity", N3, "m/s", "inertial", "v0 as the controllers read it"),
+    _d("measured/payload_angular_velocity", N3, "rad/s", "body", "Omega0 as the controllers read it"),
+    _d("measured/payload_attitude", N33, "1", "inertial", "R0 as the controllers read it (a rotation)"),
+    _d("measured/cable_direction", Nn3, "1", "inertial", "q_i as the controllers read it (unit vector)"),
+    _d("measured/cable_angular_velocity", Nn3, "rad/s", "inertial", "omega_i as the controllers read it"),
+    _d("measured/cable_length", Nn, "m", "none", "l_i as the controllers read it"),
+    _d("measured/quadrotor_attitude", Nn33, "1", "inertial", "R_i as the controllers read it (a rotation)"),
+    _d("measured/quadrotor_angular_velocity", Nn3, "rad/s", "body", "Omega_i as the controllers read it"),
+    _d("delays/payload_sensing", ("N",), "s", "none", "delay of the payload state read last (0 without)"),
+    _d("delays/cable_sensing", Nn, "s", "none", "delay of cable i's state read last"),
+    _d("delays/attitude_sensing", Nn, "s", "none", "delay of quadrotor i's R_i, Omega_i read last"),
+    _d("received/force_command", Nn3, "N", "inertial", "u_i as quadrotor i received it (delayed)"),
+    _d("received/attitude_desired", Nn33, "1", "inertial", "R_d,i as quadrotor i received it"),
+    _d("delays/command", Nn, "s", "none", "delay of the command quadrotor i received last"),
 )
 OPTIONAL_PATHS: frozenset[str] = frozenset(s.path for s in OPTIONAL_SCHEMA)
 ALL_SCHEMA: tuple[DatasetSpec, ...] = (*SCHEMA, *OPTIONAL_SCHEMA)

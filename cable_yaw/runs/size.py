@@ -18,6 +18,7 @@ from cable_yaw.io.runlog import available_memory
 from cable_yaw.io.schema import FORM_PATHS, SCHEMA_BY_PATH, TIME_PATHS, stores_metrics
 from cable_yaw.params import make_plant_params, make_step_params
 from cable_yaw.scenario.trajectories import make_trajectory
+from cable_yaw.sim.effects import optional_log_values
 from cable_yaw.sim.runner import Prepared, log_choices, option_name
 from cable_yaw.validate import fail as _fail
 from cable_yaw.validate import positive as _positive
@@ -82,7 +83,10 @@ def _check_size(cfg: RunConfig, h: float, TP: Any, n: int, out_dir: str | Path |
     form, dtype, every = log_choices(cfg)
     form_name, dtype_name = option_name(R.LOG_FORMS, form), option_name(R.LOG_DTYPES, dtype)
     file_bytes = log_file_bytes(samples, n, form_name, dtype_name, every)
-    per_sample = log_values_per_sample(n) * 8  # the full-rate float64 buffers the metrics need
+    extra = optional_log_values(cfg, n, h)  # the datasets of delays and sensing errors (§19)
+    if form_name == "full":
+        file_bytes += samples * extra * np.dtype(dtype_name).itemsize
+    per_sample = (log_values_per_sample(n) + extra) * 8  # the full-rate float64 buffers
     # + what is written, when it is a copy (decimated or cast) rather than the buffers themselves
     copy = file_bytes if stores_metrics(form_name, dtype_name) else 0
     need = samples * per_sample + copy

@@ -6,6 +6,8 @@ Per plant step k (tau_k = k h):
    k / coop_every of the reference table (:mod:`cable_yaw.reference`, filled by the trajectory
    before the loop);
 3. every ``att_every`` steps the attitude layer and the allocation (§8-§9) -> rotor commands;
+   with delays or sensing errors on (§19, :mod:`cable_yaw.sim.effects`), both layers read the
+   measured state built at that step, and the attitude layer the commands as received;
 4. every ``log_every`` steps a log sample: the state at tau_k, the references and commands in
    force, the disturbances applied, and (after the step's first stage) the tensions at tau_k;
 5. one RKMK4 step of the plant with the rotor commands and disturbances held;
@@ -40,6 +42,8 @@ from cable_yaw.plant.state import (
     rotor_base,
 )
 from cable_yaw.scenario.disturbance import disturbance
+from cable_yaw.sim.delay import received_commands, store_commands, store_state
+from cable_yaw.sim.effects import log_effects, measure
 from cable_yaw.sim.integrator import step
 
 RUNNING, DIVERGED = 0, 1
@@ -197,8 +201,9 @@ class RunModel(NamedTuple):
     controller ``C``, reference table ``ref`` (:class:`~cable_yaw.reference.ReferenceTable`),
     heading ``HP``, disturbances ``DP``, divergence ``lim``, the log period ``log_every``
     (plant steps per sample), the controller's model ``PC`` (the bundle the cooperative and
-    attitude layers read; ``P`` itself without mismatch, cable_yaw.model_mismatch) and the thrust
-    noise ``AN`` (n_steps, n, 4) N (empty without, plant.actuator_errors)."""
+    attitude layers read; ``P`` itself without mismatch, cable_yaw.model_mismatch), the thrust
+    noise ``AN`` (n_steps, n, 4) N (empty without, plant.actuator_errors) and the delays and
+    sensing errors ``E``."""
 
     P: object
     S: object
@@ -210,13 +215,14 @@ class RunModel(NamedTuple):
     log_every: int
     PC: object
     AN: np.ndarray
+    E: object  # the delays and sensing errors (cable_yaw.sim.effects.EffectParams), §19
 
 
 class RunData(NamedTuple):
     """The mutable state of a run, written in place by the loop: plant state ``y`` (18 + 24n,),
     controller state ``CS``, integrator workspace ``ws``, held disturbances ``dist`` (n + 1, 6),
-    the log buffers ``LB`` and the held inputs of the true rotors ``fcmd`` (n, 4), or (n, 12)
-    with per-rotor gains and time constants (plant.actuator_errors)."""
+    the log buffers ``LB``, the held inputs of the true rotors ``fcmd`` (n, 4), or (n, 12) with
+    per-rotor gains and time constants (plant.actuator_errors), and the effects' buffers ``E``."""
 
     y: np.ndarray
     CS: object
@@ -224,6 +230,7 @@ class RunData(NamedTuple):
     dist: np.ndarray
     LB: LogBuffers
     fcmd: np.ndarray
+    E: object  # the effects' buffers (cable_yaw.sim.effects.EffectData)
 
 
 @jit
@@ -231,6 +238,8 @@ def run_chunk(s_begin, s_end, n_log, M, D):
     """Advance the closed loop of :class:`RunModel` ``M`` on :class:`RunData` ``D`` over plant
     steps [s_begin, s_end), ``n_log`` samples logged before. Returns (next step, samples logged
     so far, status RUNNING or DIVERGED, reason code)."""
+    if M.E.measure or M.E.DL.cmd_on:  # delays or sensing errors (§19): the loop that has them
+        return _run_chunk_effects(s_begin, s_end, n_log, M, D)
     P, PC, C, y, CS, LB = M.P, M.PC, M.C, D.y, D.CS, D.LB
     h = M.S.h
     for s in range(s_begin, s_end):
@@ -246,6 +255,57 @@ def run_chunk(s_begin, s_end, n_log, M, D):
         if logging:
             _log_sample(n_log, tau, y, P, CS, D.dist, LB)
         noisy = M.AN.shape[0] > 0  # the true rotors and their noise (plant.actuator_errors)
+        fcmd = (
+            true_rotor_inputs(y, CS.rotor_cmd, M.AN, s, D.fcmd)
+            if noisy or D.fcmd.shape[1] > 4
+            else CS.rotor_cmd
+        )
+        step(y, M.S, P, fcmd, D.dist, D.ws)
+        if noisy:
+            remove_thrust_noise(y, M.AN, s)
+        if logging:
+            for i in range(P.n):
+                LB.T[n_log, i] = D.ws.tension[i]
+            n_log += 1
+        reason = _diverged(y, P, M.lim, CS.flags[2])
+        if reason != 0:
+            return s + 1, n_log, DIVERGED, reason
+    return s_end, n_log, RUNNING, 0
+
+
+@jit
+def _run_chunk_effects(s_begin, s_end, n_log, M, D):
+    """:func:`run_chunk` with the delays and sensing errors of ``M.E`` (§19): the state is kept
+    for the sensing delays, both layers read the measured copy ``ym`` built at their updates, the
+    attitude layer the commands as received, and the optional log is sampled. A loop of its own,
+    so that the default loop above is compiled as it was (no slower, the same bits)."""
+    P, PC, C, y, CS, LB, E = M.P, M.PC, M.C, D.y, D.CS, D.LB, M.E
+    h = M.S.h
+    ym = D.E.ym if E.measure else y
+    CSa = D.E.DD.CSa  # CS itself without command delays
+    for s in range(s_begin, s_end):
+        tau = s * h
+        disturbance(tau, M.DP, P.n, D.dist)
+        if P.aero.wind:
+            hold_wind(P.aero, s, D.ws.wind)
+        if E.DL.sense_on:
+            store_state(s, y, D.E.DD)
+        coop, att = s % C.coop_every == 0, s % C.att_every == 0
+        if E.measure and (coop or att):
+            measure(s, y, P.n, E, D.E, coop, att)
+        if coop:
+            cooperative_update(tau, ym, PC, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
+            if E.DL.cmd_on:
+                store_commands(s // C.coop_every, CS, D.E.DD)
+        if att:
+            if E.DL.cmd_on:
+                received_commands(s, C.coop_every, E.DL, D.E.DD)
+            attitude_update(ym, PC, C, CSa)
+        logging = s % M.log_every == 0 and n_log < LB.tau.shape[0]
+        if logging:
+            _log_sample(n_log, tau, y, P, CS, D.dist, LB)
+            log_effects(n_log, P.n, E, D.E)
+        noisy = M.AN.shape[0] > 0  # the true rotors and their noise, as in run_chunk
         fcmd = (
             true_rotor_inputs(y, CS.rotor_cmd, M.AN, s, D.fcmd)
             if noisy or D.fcmd.shape[1] > 4

@@ -41,6 +41,7 @@ from cable_yaw.sim.closed_loop import (
     make_log_buffers,
     run_chunk,
 )
+from cable_yaw.sim.effects import effect_datasets, make_effect_data, make_effect_params
 from cable_yaw.sim.integrator import make_workspace
 from cable_yaw.validate import choice as _choice
 from cable_yaw.validate import fail as _fail
@@ -71,6 +72,7 @@ class Prepared:
     thrust_noise: tuple[float, int] = (0.0, 0)  # (std N, seed) of the thrust noise (plant.actuator_errors)
     rotors: np.ndarray | None = None  # held inputs of the true rotors, (n, 4) or (n, 12) (same place)
     effect_attrs: dict = field(default_factory=dict)  # optional root attributes of the effects
+    E: Any = None  # delays and sensing errors (cable_yaw.sim.effects.EffectParams)
 
 
 @dataclass
@@ -132,10 +134,11 @@ def prepare(cfg: RunConfig) -> Prepared:
     P = with_airflow(P, cfg.wind, cfg.downwash, S.h, n_steps)  # wind drag, downwash (off: P as is)
     log_form, log_dtype, summary_every = log_choices(cfg)
     effect_attrs = {k: v for k, v in (("controller_model", model_record), ("actuators", rotor_record)) if v}
+    E = make_effect_params(cfg, P.n, S.h, C.coop_every, C.att_every)
     return Prepared(
         cfg, P, S, C, TP, HP, DP, limits, int(round(log_every)), n_steps, window,
         log_form, log_dtype, summary_every, None if PC is P else PC, (noise_std, noise_seed), rotors,
-        effect_attrs,
+        effect_attrs, E,
     )  # fmt: skip
 
 
@@ -188,13 +191,14 @@ def simulate(
     P, S = pp.P, pp.S
     ref = build_reference_table(pp.TP, S.h, pp.C.coop_every, pp.n_steps)
     AN = noise_table(*pp.thrust_noise, pp.n_steps, P.n)
-    M = RunModel(P, S, pp.C, ref, pp.HP, pp.DP, pp.limits, pp.log_every, P if pp.PC is None else pp.PC, AN)
+    PC = P if pp.PC is None else pp.PC
+    M = RunModel(P, S, pp.C, ref, pp.HP, pp.DP, pp.limits, pp.log_every, PC, AN, pp.E)
     n_log_max = -(-pp.n_steps // pp.log_every)  # samples at the steps s % log_every == 0, s < n_steps
     LB = make_log_buffers(n_log_max, P.n)
-    D = RunData(
-        initial_state(pp), make_ctrl_state(P.n), make_workspace(P.n), np.zeros((P.n + 1, 6)), LB,
-        np.zeros((P.n, 4)) if pp.rotors is None else pp.rotors.copy(),
-    )  # fmt: skip
+    y0, CS = initial_state(pp), make_ctrl_state(P.n)
+    ED = make_effect_data(pp.E, P.n, y0, CS, n_log_max)
+    fcmd = np.zeros((P.n, 4)) if pp.rotors is None else pp.rotors.copy()
+    D = RunData(y0, CS, make_workspace(P.n), np.zeros((P.n + 1, 6)), LB, fcmd, ED)
     chunk = max(1, int(round(CHUNK_SECONDS / S.h)))
     s, n_log, status, reason = 0, 0, 0, 0
     interrupted = False
@@ -217,6 +221,7 @@ def simulate(
         st, why = "completed", ""
     datasets = assemble_datasets(LB, n_log, pp)
     datasets.update(aero_datasets(datasets, P, pp.log_every))  # optional: the effects that are on
+    datasets.update(effect_datasets(pp.E, ED, n_log))
     return RunResult(st, why, s * S.h - pp.TP.tau0, datasets, pp, wall)
 
 
