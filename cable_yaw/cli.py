@@ -66,6 +66,10 @@ def _store_schemas() -> None:
 
 _store_schemas()
 SWEEPER = "hydra_plugins.cable_yaw_sweeper.sweeper.CableYawSweeper"  # conf/config.yaml's hydra/sweeper
+# hydra/sweeper=optuna (conf/hydra/sweeper/optuna.yaml): validates its search space and every trial itself
+OPTUNA_SWEEPER = "hydra_plugins.cable_yaw_optuna.sweeper.CableYawOptunaSweeper"
+OWN_SWEEPERS = (SWEEPER, OPTUNA_SWEEPER)
+STOCK_OPTUNA = "hydra_plugins.hydra_optuna_sweeper.optuna_sweeper.OptunaSweeper"
 EXIT_INTERRUPTED = 130  # the shell's convention for a run stopped by Ctrl-C (its log is still written)
 EXIT_OS_ERROR = 1  # the system failed a command (a full disk, an unreadable file): one line naming the path
 MAX_LINE = 400  # characters of an error line (a pasted 20 kB value is cut, its length said)
@@ -215,7 +219,21 @@ def _expand_sweep(overrides: list[str]) -> tuple[DictConfig, list[list[str]]]:
     parsed = parser.parse_overrides(overrides)
     fixed = [o.input_line for o in parsed if not o.is_sweep_override()]
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-        base = hydra_compose(config_name="config", overrides=fixed, return_hydra_config=True)
+        try:
+            base = hydra_compose(config_name="config", overrides=fixed, return_hydra_config=True)
+        except OmegaConfBaseException as exc:  # e.g. a tuning experiment's settings on our grid sweeper
+            if "not in 'CableYawSweeperConf'" in str(exc):
+                raise UsageError(
+                    f"{_one_line(exc)} (a tuning study needs hydra/sweeper=cable_yaw_optuna)"
+                ) from None
+            raise
+    if base.hydra.sweeper.get("_target_") == STOCK_OPTUNA:
+        raise UsageError(
+            "hydra/sweeper=optuna: the stock Optuna sweeper validates no trial and needs a numeric task"
+            " result; use hydra/sweeper=cable_yaw_optuna (hydra_plugins/cable_yaw_optuna)"
+        )
+    if base.hydra.sweeper.get("_target_") == OPTUNA_SWEEPER:  # a search space, not a list of jobs
+        return base, []
     node = base.hydra.sweeper.get("params")
     params = OmegaConf.to_container(node, resolve=False) if node is not None else {}
     given = {o.get_key_element() for o in parsed}
@@ -286,16 +304,25 @@ def _check_job(cfg: DictConfig, multirun: bool) -> None:
     return str(run_dir)
 
 
-def validate_sweep_job(compose_job: Callable[[], DictConfig]) -> DictConfig:
-    """Compose one job of a sweep and check it; the sweeper calls this for every job before it
-    creates the sweep directory. A bad job stops the command with one line on stderr and exit
-    status 2 (a SystemExit, which Hydra lets through and :func:`_cmd_run` returns)."""
+def check_sweep_job(compose_job: Callable[[], DictConfig]) -> tuple[DictConfig | None, str | None]:
+    """Compose one job of a sweep and check it: (its config, None), or (None, the one-line reason
+    it is refused)."""
     try:
         cfg = compose_job()
         _check_job(cfg, multirun=True)
     except (HydraException, OmegaConfBaseException, ValueError, UsageError) as exc:
-        print(f"cable-yaw: error: {_one_line(exc)}", file=sys.stderr)
-        raise SystemExit(2) from None
+        return None, _one_line(exc)
+    return cfg, None
+
+
+def validate_sweep_job(compose_job: Callable[[], DictConfig]) -> DictConfig:
+    """Compose one job of a sweep and check it; the sweeper calls this for every job before it
+    creates the sweep directory. A bad job stops the command with one line on stderr and exit
+    status 2 (a SystemExit, which Hydra lets through and :func:`_cmd_run` returns)."""
+    cfg, reason = check_sweep_job(compose_job)
+    if cfg is None:
+        print(f"cable-yaw: error: {reason}", file=sys.stderr)
+        raise SystemExit(2)
     return cfg
 
 
@@ -313,7 +340,7 @@ def validate(overrides: list[str], multirun: bool) -> tuple[int, str | None]:
         base, jobs = _expand_sweep(overrides) if multirun else (None, [overrides])
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
         raise UsageError(_one_line(exc)) from None
-    if base is not None and base.hydra.sweeper.get("_target_") == SWEEPER:
+    if base is not None and base.hydra.sweeper.get("_target_") in OWN_SWEEPERS:
         return len(jobs), None
     run_dir = None
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
