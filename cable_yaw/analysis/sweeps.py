@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from cable_yaw.analysis import optuna_report
 from cable_yaw.analysis.metrics import compute_metrics
 from cable_yaw.io.runlog import RunLogError, load_run, write_text_atomic, yaml_load
 from cable_yaw.sim.campaign import RESULT_STATUSES
@@ -252,10 +253,15 @@ def sweep_report(multirun_dir: str | Path, out: str | Path | None = None) -> tup
     summary = ", ".join(f"{v} {k}" for k, v in counts.items())
     head = [f"# Sweep report: {Path(multirun_dir)}", "", f"{len(df)} jobs: {summary}", ""]
     head += [f"Swept: {', '.join(params) or '—'}", ""]
+    study = optuna_report.has_study(multirun_dir)  # a tuning study: its trials are not a grid
+    if study:
+        lines, study_paths = optuna_report.optuna_report(multirun_dir, out)
+        head += lines
+        paths += study_paths
     paths.append(write_text_atomic(out / "sweep.md", "\n".join(head) + "\n" + to_markdown(df)))
     ok = df[df["status"].isin(RESULT_STATUSES)] if len(df) else df  # an interrupted job is no result
     params = swept_parameters(ok) if len(ok) else []  # plot over what the finished jobs cover
-    if len(ok) and params:
+    if len(ok) and params and not study:
         for metric in PLOTTED:
             paths += plot_metric(ok, metric, params, out)
         paths += plot_divergence_map(ok, params, out)

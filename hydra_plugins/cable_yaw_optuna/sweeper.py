@@ -50,6 +50,7 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 from optuna.distributions import BaseDistribution, CategoricalDistribution
 from optuna.trial import TrialState
 
+from cable_yaw.analysis.optuna_report import STUDY_FILE  # the study's SQLite file in the sweep folder
 from hydra_plugins.cable_yaw_sweeper.sweeper import (
     JobComposer,
     PrecomposedConfigLoader,
@@ -58,7 +59,6 @@ from hydra_plugins.cable_yaw_sweeper.sweeper import (
 )
 
 log = logging.getLogger(__name__)
-STUDY_FILE = "optuna.db"  # the study's SQLite file in the sweep folder
 STUDY_NAME = "cable_yaw"
 
 
