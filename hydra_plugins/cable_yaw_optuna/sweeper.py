@@ -1,8 +1,9 @@
-"""Hydra's Optuna sweeper (``hydra-optuna-sweeper``) with cable-yaw's guarantees: ``hydra/sweeper=optuna``.
+"""Hydra's Optuna sweeper (``hydra-optuna-sweeper``) with cable-yaw's guarantees.
 
-conf/hydra/sweeper/optuna.yaml (found before the stock plugin's structured config of the same name)
-selects this subclass of the stock :class:`OptunaSweeperImpl`, registered as
-``hydra/sweeper=cable_yaw_optuna``. It keeps the stock search-space grammar (``hydra.sweeper.params``:
+``hydra/sweeper=cable_yaw_optuna``: a wrapper of the stock :class:`OptunaSweeperImpl` (the stock
+``hydra/sweeper=optuna`` is refused by the CLI: it validates nothing and needs the task to return the
+number; a config file named ``optuna`` cannot shadow it, Hydra matches it against the stock schema of
+that name). It keeps the stock search-space grammar (``hydra.sweeper.params``:
 ``tag(log, interval(a, b))``, ``choice(...)``, ``range(...)``), samplers (``hydra/sweeper/sampler=tpe``,
 ``cmaes``, ``nsgaii``, ``random``, ...) and directions (one or several: multi-objective), and adds what
 the stock loop does not give:
@@ -40,23 +41,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import optuna
 from hydra.core.config_store import ConfigStore
 from hydra.errors import HydraException
+from hydra.plugins.sweeper import Sweeper
 from hydra.types import HydraContext, TaskFunction
-from hydra_plugins.hydra_optuna_sweeper._impl import OptunaSweeperImpl, create_params_from_overrides
-from hydra_plugins.hydra_optuna_sweeper.config import OptunaSweeperConf
-from omegaconf import DictConfig, OmegaConf, open_dict
-from optuna.distributions import BaseDistribution, CategoricalDistribution
-from optuna.trial import TrialState
+from omegaconf import MISSING, DictConfig, OmegaConf, open_dict
 
 from cable_yaw.analysis.optuna_report import STUDY_FILE  # the study's SQLite file in the sweep folder
-from hydra_plugins.cable_yaw_sweeper.sweeper import (
-    JobComposer,
-    PrecomposedConfigLoader,
-    _hold_sweep_dir,
-    _undo_if_no_job_ran,
-)
+
+# Hydra's plugin scan executes every module of hydra_plugins again, even one already imported: the
+# stock plugin's modules and our grid sweeper's are imported only once the scan is over (in the
+# sweeper's methods), so that the classes used here are the ones its configs are made of.
 
 log = logging.getLogger(__name__)
 STUDY_NAME = "cable_yaw"
@@ -79,9 +74,22 @@ class HoverCheckConf:
 
 
 @dataclass
-class CableYawOptunaConf(OptunaSweeperConf):
+class CableYawOptunaConf:
+    """The stock plugin's OptunaSweeperConf (the same fields, the sampler group hydra/sweeper/sampler)
+    and ours: the objective and the hover check; a fixed study name."""
+
     _target_: str = "hydra_plugins.cable_yaw_optuna.sweeper.CableYawOptunaSweeper"
+    defaults: list[Any] = field(default_factory=lambda: [{"sampler": "tpe"}])
+    sampler: Any = MISSING  # hydra/sweeper/sampler=tpe | cmaes | nsgaii | motpe | random | grid
+    direction: Any = "minimize"  # or a list (multi-objective), one per objective metric
+    storage: Any = None  # None: sqlite:///<sweep dir>/optuna.db
     study_name: str | None = STUDY_NAME
+    n_trials: int = 20  # the study's total (a resumed study counts its finished trials)
+    n_jobs: int = 2  # trials asked and launched per batch
+    max_failure_rate: float = 0.0  # unused: a failed trial is recorded and the study goes on
+    search_space: Any = None
+    params: dict[str, str] | None = None
+    custom_search_space: str | None = None
     objective: ObjectiveConf = field(default_factory=ObjectiveConf)
     hover_check: HoverCheckConf | None = field(default_factory=HoverCheckConf)  # null: not checked
 
@@ -102,8 +110,10 @@ def _refuse(message: str) -> None:
     raise SystemExit(2)
 
 
-def check_distribution(name: str, dist: BaseDistribution) -> None:
+def check_distribution(name: str, dist: Any) -> None:
     """Refuse an empty or reversed range (low >= high) and a categorical without choices."""
+    from optuna.distributions import CategoricalDistribution
+
     if isinstance(dist, CategoricalDistribution):
         if not dist.choices:
             raise SearchSpaceError(f"hydra.sweeper.params.{name}: no choices")
@@ -120,8 +130,10 @@ def check_distribution(name: str, dist: BaseDistribution) -> None:
         )
 
 
-def corner(space: dict[str, BaseDistribution], which: str) -> dict[str, Any]:
+def corner(space: dict[str, Any], which: str) -> dict[str, Any]:
     """The box's lower or upper corner (a categorical: its first, or its largest numeric, choice)."""
+    from optuna.distributions import CategoricalDistribution
+
     out = {}
     for name, dist in space.items():
         if isinstance(dist, CategoricalDistribution):
@@ -132,8 +144,9 @@ def corner(space: dict[str, BaseDistribution], which: str) -> dict[str, Any]:
     return out
 
 
-class CableYawOptunaSweeper(OptunaSweeperImpl):
-    """The stock Optuna sweep loop with validation, our job composition, and a resumable study."""
+class CableYawOptunaSweeper(Sweeper):
+    """The stock Optuna sweeper (its search-space parsing and trial configuration, held as
+    ``self.impl``) with validation, our job composition, and a resumable study."""
 
     def __init__(
         self,
@@ -150,32 +163,62 @@ class CableYawOptunaSweeper(OptunaSweeperImpl):
         objective: DictConfig | None = None,
         hover_check: DictConfig | None = None,
     ) -> None:
-        super().__init__(
+        from hydra_plugins.hydra_optuna_sweeper._impl import OptunaSweeperImpl
+
+        self.impl = OptunaSweeperImpl(
             sampler, direction, storage, study_name or STUDY_NAME, n_trials, n_jobs, max_failure_rate,
             search_space, custom_search_space, params,
         )  # fmt: skip
+        self.sampler, self.storage, self.study_name = sampler, storage, study_name or STUDY_NAME
+        self.n_trials, self.n_jobs = int(n_trials), max(1, int(n_jobs))
+        self.direction = direction
+        self.config: DictConfig | None = None
+        self.launcher: Any = None
         obj = OmegaConf.to_container(objective) if objective is not None else {}
         self.metrics = [str(m) for m in obj.get("metrics", ObjectiveConf().metrics)]
         self.penalty = float(obj.get("penalty", ObjectiveConf.penalty))
         self.hover_check = OmegaConf.to_container(hover_check) if hover_check is not None else None
 
     def setup(self, *, hydra_context: HydraContext, task_function: TaskFunction, config: DictConfig) -> None:
+        from hydra_plugins.cable_yaw_sweeper.sweeper import PrecomposedConfigLoader
+
         self.precomposed = PrecomposedConfigLoader(hydra_context.config_loader)
         context = HydraContext(config_loader=self.precomposed, callbacks=hydra_context.callbacks)
-        super().setup(hydra_context=context, task_function=task_function, config=config)
+        self.impl.setup(hydra_context=context, task_function=task_function, config=config)
+        self.config, self.launcher = config, self.impl.launcher
+
+    def _get_directions(self) -> list[str]:
+        """'minimize' / 'maximize' per objective (the config's Direction enum or plain strings)."""
+        given = (
+            list(self.direction)
+            if isinstance(self.direction, list | tuple) or OmegaConf.is_list(self.direction)
+            else [self.direction]
+        )
+        return [str(getattr(d, "name", d)).lower() for d in given]
 
     # -- before any trial ---------------------------------------------------------------------
-    def _search_space(self, arguments: list[str]) -> tuple[dict[str, BaseDistribution], dict[str, Any]]:
-        self._process_searchspace_config()
-        try:
-            space, fixed = create_params_from_overrides([*self._parse_sweeper_params_config(), *arguments])
-        except (HydraException, ValueError, AssertionError, NotImplementedError) as exc:
-            raise SearchSpaceError(
-                f"hydra.sweeper.params: {' '.join(str(exc).split()) or type(exc).__name__}"
-            ) from None
-        space = {**(self.search_space_distributions or {}), **space}
-        for name in fixed:
-            space.pop(name, None)
+    def _search_space(self, arguments: list[str]) -> tuple[dict[str, Any], dict[str, Any]]:
+        from hydra_plugins.hydra_optuna_sweeper._impl import create_params_from_overrides
+
+        self.impl._process_searchspace_config()
+        space, fixed = {}, {}
+        for arg in [
+            *self.impl._parse_sweeper_params_config(),
+            *arguments,
+        ]:  # one at a time: errors name the key
+            try:
+                dists, values = create_params_from_overrides([arg])
+            except (HydraException, ValueError, AssertionError, NotImplementedError) as exc:
+                key = arg.partition("=")[0]
+                reason = " ".join(str(exc).split()) or type(exc).__name__
+                raise SearchSpaceError(f"{key} (hydra.sweeper.params): {reason}") from None
+            for name, value in values.items():  # a later override of a key replaces the earlier one
+                space.pop(name, None)
+                fixed[name] = value
+            for name, dist in dists.items():
+                fixed.pop(name, None)
+                space[name] = dist
+        space = {**(self.impl.search_space_distributions or {}), **space}
         if not space:
             raise SearchSpaceError(
                 "hydra.sweeper.params has no search space: give KEY=interval(LOW,HIGH) (tag(log, ...)) or"
@@ -213,9 +256,7 @@ class CableYawOptunaSweeper(OptunaSweeperImpl):
             run_cfg.gains, make_plant_params(run_cfg.plant), HoverReference(**self.hover_check)
         )
 
-    def _trial_config(
-        self, compose: JobComposer, overrides: list[str]
-    ) -> tuple[DictConfig | None, str | None]:
+    def _trial_config(self, compose: Any, overrides: list[str]) -> tuple[DictConfig | None, str | None]:
         from cable_yaw.cli import check_sweep_job
 
         cfg, reason = check_sweep_job(functools.partial(compose, overrides))
@@ -223,9 +264,7 @@ class CableYawOptunaSweeper(OptunaSweeperImpl):
             reason = self._saturation(cfg)
         return (cfg, None) if reason is None else (None, reason)
 
-    def _signature(
-        self, space: dict[str, BaseDistribution], fixed: dict[str, Any], directions: list[str]
-    ) -> str:
+    def _signature(self, space: dict[str, Any], fixed: dict[str, Any], directions: list[str]) -> str:
         return json.dumps(
             {
                 "space": {k: repr(v) for k, v in sorted(space.items())},
@@ -237,6 +276,8 @@ class CableYawOptunaSweeper(OptunaSweeperImpl):
 
     # -- the sweep ----------------------------------------------------------------------------
     def sweep(self, arguments: list[str]) -> None:
+        from hydra_plugins.cable_yaw_sweeper.sweeper import JobComposer, _hold_sweep_dir, _undo_if_no_job_ran
+
         assert self.config is not None and self.launcher is not None
         directions = self._get_directions()
         compose = JobComposer(self.precomposed.loader, self.config)
@@ -267,7 +308,10 @@ class CableYawOptunaSweeper(OptunaSweeperImpl):
         finally:
             self.precomposed.close()
 
-    def _open_study(self, sweep_dir: Path, directions: list[str], signature: str) -> optuna.Study:
+    def _open_study(self, sweep_dir: Path, directions: list[str], signature: str) -> Any:
+        import optuna
+        from optuna.trial import TrialState
+
         storage = self.storage or f"sqlite:///{(sweep_dir / STUDY_FILE).resolve()}"
         study = optuna.create_study(
             study_name=self.study_name, storage=storage, sampler=self.sampler, directions=directions,
@@ -293,16 +337,18 @@ class CableYawOptunaSweeper(OptunaSweeperImpl):
         return study
 
     @staticmethod
-    def _finished(study: optuna.Study) -> int:
+    def _finished(study: Any) -> int:
         """Trials that count toward n_trials: finished ones, except those an interrupt ended."""
+        from optuna.trial import TrialState
+
         states = (TrialState.COMPLETE, TrialState.PRUNED, TrialState.FAIL)
         return sum(
             1 for t in study.get_trials(deepcopy=False, states=states) if not t.user_attrs.get("interrupted")
         )
 
-    def _run_trials(
-        self, study: optuna.Study, space: dict, fixed: dict, compose: JobComposer, sweep_dir: Path
-    ) -> None:
+    def _run_trials(self, study: Any, space: dict, fixed: dict, compose: Any, sweep_dir: Path) -> None:
+        from optuna.trial import TrialState
+
         from cable_yaw.analysis.objective import ObjectiveError, objective_values
 
         while (done := self._finished(study)) < self.n_trials:
@@ -311,7 +357,7 @@ class CableYawOptunaSweeper(OptunaSweeperImpl):
             try:
                 jobs, runnable = [], []
                 for trial, overrides in zip(
-                    trials, self._configure_trials(trials, space, fixed), strict=True
+                    trials, self.impl._configure_trials(trials, space, fixed), strict=True
                 ):
                     cfg, reason = self._trial_config(compose, list(overrides))
                     if cfg is None:
@@ -352,7 +398,9 @@ class CableYawOptunaSweeper(OptunaSweeperImpl):
                         study.tell(trial, state=TrialState.FAIL)
                 raise
 
-    def _save_results(self, study: optuna.Study, directions: list[str], sweep_dir: Path) -> None:
+    def _save_results(self, study: Any, directions: list[str], sweep_dir: Path) -> None:
+        from optuna.trial import TrialState
+
         complete = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))
         if not complete:
             log.warning("No trial completed: no best trial")
