@@ -58,7 +58,8 @@ def _row(name: str, family: str, ctrl: str, V: list, metrics: dict) -> dict:
     return {
         "placement": name, "family": family, "controller": ctrl, "V2": f"({V[1][0]:g}, {V[1][1]:g})",
         "V4": f"({V[3][0]:g}, {V[3][1]:g})", "status": metrics["status"], "t_end": metrics["status_time"],
-        "heading_Q2": metrics["quadrotor_heading_rmse_deg"][1], "heading_Q3": metrics["quadrotor_heading_rmse_deg"][2],
+        "heading_Q2": metrics["quadrotor_heading_rmse_deg"][1],
+        "heading_Q3": metrics["quadrotor_heading_rmse_deg"][2],
         "tilt_Q2": metrics["quadrotor_tilt_rmse_deg"][1], "tilt_Q3": metrics["quadrotor_tilt_rmse_deg"][2],
         "tilt_growth_Q23": worst("quadrotor_tilt_growth_deg_per_100s"),
         "payload_z_rmse": metrics["payload_position_rmse"][2],
@@ -74,7 +75,8 @@ def plot_placements(places: dict, out: Path) -> list[Path]:
     t = np.linspace(0.0, 2.0 * math.pi, 400)
     ax.plot(3.0 * np.sin(2.0 * t), 4.0 * np.cos(t), color="0.5", lw=1.0, label="payload path (56)")
     styles = {"default": ("k", "X", 90), "inner toward the far end": ("tab:blue", "^", 30),
-              "inner toward the crossing": ("tab:green", "v", 30), "inner toward the side": ("tab:orange", ">", 30),
+              "inner toward the crossing": ("tab:green", "v", 30),
+              "inner toward the side": ("tab:orange", ">", 30),
               "outer": ("tab:red", "o", 30)}  # fmt: skip
     seen = set()
     for family, V in places.values():

@@ -88,8 +88,8 @@ def test_rotor_changes_are_the_mixer_inverse_of_the_pd_moment(rng):
     the inverse of the mixer matrix (23); every rotor moves by the same magnitude."""
     for _ in range(20):
         kb, kwb, ky, kwy = rng.uniform(0.01, 5.0, 4)
-        ref = HoverReference(*rng.uniform(0.5, 20.0, 1), *rng.uniform(0.0, 2.0, 1), *rng.uniform(0.5, 20.0, 1),
-                             *rng.uniform(0.0, 2.0, 1))  # fmt: skip
+        tilt, yaw = rng.uniform(0.5, 20.0, 2)
+        ref = HoverReference(tilt, rng.uniform(0.0, 2.0), yaw, rng.uniform(0.0, 2.0))
         lever, c_tau = rng.uniform(0.05, 0.3), rng.uniform(0.005, 0.05)
         A = mixer_matrix(lever, c_tau)
         m1 = kb * np.sin(np.radians(ref.tilt_deg)) + kwb * ref.tilt_rate
@@ -186,7 +186,8 @@ def test_the_objective_of_a_diverged_trial_is_the_stated_penalty(tmp_path):
 
 def test_an_invalid_sampled_trial_is_refused_not_run(tmp_path):
     sweep = tmp_path / "study"
-    p = cli(*STUDY, "hydra/sweeper/sampler=random", "hydra.sweeper.sampler.seed=3", "hydra.sweeper.n_trials=4",
+    p = cli(*STUDY, "hydra/sweeper/sampler=random", "hydra.sweeper.sampler.seed=3",
+            "hydra.sweeper.n_trials=4",
             "controller.allocation=choice(yaw_last,greedy)",
             f"hydra.sweep.dir={sweep}")  # fmt: skip
     assert p.returncode == 0, p.stderr[-3000:]
