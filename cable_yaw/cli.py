@@ -221,8 +221,8 @@ def _expand_sweep(overrides: list[str]) -> tuple[DictConfig, list[list[str]]]:
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         try:
             base = hydra_compose(config_name="config", overrides=fixed, return_hydra_config=True)
-        except OmegaConfBaseException as exc:  # e.g. a tuning experiment's settings on our grid sweeper
-            if "not in 'CableYawSweeperConf'" in str(exc):
+        except (HydraException, OmegaConfBaseException) as exc:  # e.g. a tuning experiment on a grid sweeper
+            if "not in 'CableYawSweeperConf'" in str(exc) or "not in 'OptunaSweeperConf'" in str(exc):
                 raise UsageError(
                     f"{_one_line(exc)} (a tuning study needs hydra/sweeper=cable_yaw_optuna)"
                 ) from None

@@ -70,7 +70,7 @@ def plot_placements(places: dict, out: Path) -> list[Path]:
     """The figure-eight (56) and every placement tried (one marker style per family)."""
     from cable_yaw.analysis.plots import new_figure, save_figure
 
-    fig = new_figure((6.4, 6.4))
+    fig = new_figure((8.0, 4.6))
     ax = fig.add_subplot(1, 1, 1)
     t = np.linspace(0.0, 2.0 * math.pi, 400)
     ax.plot(3.0 * np.sin(2.0 * t), 4.0 * np.cos(t), color="0.5", lw=1.0, label="payload path (56)")
@@ -93,7 +93,7 @@ def plot_placements(places: dict, out: Path) -> list[Path]:
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.set_title("Viewpoint placements tried (V2/V3 inner, V1/V4 outer)", fontsize=9)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=3)
     return save_figure(fig, out / "placements", formats=("png", "pdf"))
 
 

@@ -218,7 +218,7 @@ def test_a_resumed_study_continues_its_trial_count(tmp_path):
     assert [t.state for t in trials if t.number != 2] == [TrialState.COMPLETE] * 4  # 4 counted: n_trials
     assert {n: (sweep / str(n) / "run.h5").stat().st_mtime_ns for n in (0, 1)} == stamps  # not run again
     assert all((sweep / str(n) / "run.h5").is_file() for n in (3, 4)) and not (sweep / "2").exists()
-    assert "2 of 4 trials done" in p.stderr
+    assert "2 of 4 trials done" in p.stdout
     p = cli(*STUDY, "hydra.sweeper.n_trials=4", f"hydra.sweep.dir={sweep}")  # nothing left to do
     assert p.returncode == 0 and len(study_of(sweep).get_trials()) == 5
     p = cli(*STUDY, "hydra.sweeper.n_trials=6", "gains.kb=interval(1.0,2.0)",
