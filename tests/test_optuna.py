@@ -172,7 +172,10 @@ def test_the_stock_optuna_sweeper_and_a_missing_sweeper_are_refused(tmp_path):
 
 def test_the_objective_of_a_diverged_trial_is_the_stated_penalty(tmp_path):
     sweep = tmp_path / "study"
-    p = cli(*STUDY, "hydra.sweeper.n_trials=1", "hydra.sweeper.objective.penalty=100",
+    near_table4 = [f"gains.{k}=interval({v * 0.999:g},{v * 1.001:g})" for k, v in
+                   (("kb", 2.5), ("kwb", 0.5), ("ky", 0.3), ("kwy", 0.3), ("kIy", 5.0))]  # fmt: skip
+    # a tilt limit of 3 deg: the step at t = 0 tilts the quadrotors past it within the window
+    p = cli(*STUDY, *near_table4, "hydra.sweeper.n_trials=1", "hydra.sweeper.objective.penalty=100",
             "sim.divergence.max_tilt_deg=3", f"hydra.sweep.dir={sweep}")  # fmt: skip
     assert p.returncode == 0, p.stderr[-3000:]
     (trial,) = study_of(sweep).get_trials()
