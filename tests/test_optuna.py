@@ -189,7 +189,7 @@ def test_the_objective_of_a_diverged_trial_is_the_stated_penalty(tmp_path):
 
 def test_an_invalid_sampled_trial_is_refused_not_run(tmp_path):
     sweep = tmp_path / "study"
-    p = cli(*STUDY, "hydra/sweeper/sampler=random", "hydra.sweeper.sampler.seed=3",
+    p = cli(*STUDY, "hydra/sweeper/sampler=random", "hydra.sweeper.sampler.seed=2",
             "hydra.sweeper.n_trials=4",
             "controller.allocation=choice(yaw_last,greedy)",
             f"hydra.sweep.dir={sweep}")  # fmt: skip
