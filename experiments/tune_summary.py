@@ -59,7 +59,7 @@ def main(argv: list[str]) -> int:
         cfg = yaml_of(d / str(best.number))
         ctrl, traj = cfg["controller"]["name"], cfg["traj"]["name"]
         n_div = sum(t.user_attrs.get("status") == "diverged" for t in done)
-        extra = {"trials (diverged)": f"{len(study.trials)} ({n_div})", "objective": round(best.value, 4)}
+        extra = {"trials / diverged": f"{len(study.trials)} / {n_div}", "objective": round(best.value, 4)}
         rows.append(_row(f"tuned (trial {best.number})", ctrl, traj, best.params, metrics, extra))
         ov = [f"controller={ctrl}", f"traj={traj}", "sim.log=summary"]
         baselines.append((len(rows) - 1, Job(f"table4_{ctrl}_{traj}", compose(ov), ov)))
@@ -71,7 +71,7 @@ def main(argv: list[str]) -> int:
         obj = round(objective_values(metrics, ["inner_tilt_rmse_deg"], DEFAULT_PENALTY)[0], 4)
         tuned = rows[i + k]
         r = _row("Table 4", tuned["controller"], tuned["scenario"], table4, metrics,
-                 {"trials (diverged)": "—", "objective": obj})  # fmt: skip
+                 {"trials / diverged": "—", "objective": obj})  # fmt: skip
         rows.insert(i + 1 + k, r)
     df = pd.DataFrame(rows)
     out = Path("outputs")
