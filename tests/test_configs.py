@@ -12,7 +12,9 @@ from cable_yaw.cli import CONF_DIR, EXPERIMENTS_DIR, _expand_sweep, _with_search
 from cable_yaw.sim.runner import prepare
 
 CONF = Path(CONF_DIR)
-EXPERIMENTS = sorted(p.stem for p in (Path(EXPERIMENTS_DIR) / "experiment").glob("*.yaml"))
+ALL_EXPERIMENTS = sorted(p.stem for p in (Path(EXPERIMENTS_DIR) / "experiment").glob("*.yaml"))
+# tune*: Optuna search spaces (hydra/sweeper=cable_yaw_optuna), not grids: tests/test_optuna.py runs them
+EXPERIMENTS = [e for e in ALL_EXPERIMENTS if not e.startswith("tune")]
 GROUP_OPTIONS = sorted(
     (f.parent.relative_to(CONF).as_posix(), f.stem)
     for f in CONF.rglob("*.yaml")

@@ -234,3 +234,13 @@ def test_penalty_exceeds_any_completed_value():
     from hydra_plugins.cable_yaw_optuna.sweeper import ObjectiveConf
 
     assert ObjectiveConf().penalty > 180.0 and math.isfinite(ObjectiveConf().penalty)
+
+
+def test_the_dygc_search_space_passes_its_checks(tmp_path):
+    """tune_dygc's box (both corners composed and validated, the upper one within the hover
+    headroom) opens a study; n_trials = 0 runs none."""
+    sweep = tmp_path / "study"
+    p = cli("run", "-m", "+experiment=tune_dygc", "hydra/sweeper=cable_yaw_optuna", *SHORT,
+            "hydra.sweeper.n_trials=0", f"hydra.sweep.dir={sweep}")  # fmt: skip
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert "0 of 0 trials done" in p.stdout and study_of(sweep).get_trials() == []
