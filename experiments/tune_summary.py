@@ -39,14 +39,14 @@ def _row(label: str, ctrl: str, traj: str, gains: dict, metrics: dict, extra: di
 
 def main(argv: list[str]) -> int:
     import optuna
-    from cable_yaw.sim.campaign import Job, run_campaign
 
     from cable_yaw.analysis.objective import DEFAULT_PENALTY, objective_values
     from cable_yaw.analysis.optuna_report import load_study
     from cable_yaw.analysis.sweeps import to_markdown
-    from cable_yaw.cli import compose
+    from cable_yaw.cli.app import compose
     from cable_yaw.config import GainsConfig
-    from cable_yaw.io.runlog import write_text_atomic
+    from cable_yaw.io.atomic import write_text_atomic
+    from cable_yaw.runs.campaign import Job, run_campaign
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     dirs = [Path(a) for a in argv] or sorted(Path("outputs/multirun/tune").glob("*_*"))

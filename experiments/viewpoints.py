@@ -14,7 +14,7 @@ V2 in y, V1 of V4 in x, as the path's half-period symmetry pairs them, docs/MODE
 
 For each placement and controller: heading RMSE (Q2/Q3), tilt RMSE (Q2/Q3) and its growth (envelope
 slope, deg per 100 s), payload Z RMSE, status. Writes outputs/viewpoints/viewpoints.{md,csv} and the
-figure placements.png (the placements over the path). Runs are reused (sim/campaign.py):
+figure placements.png (the placements over the path). Runs are reused (runs/campaign.py):
 
     .venv/bin/python experiments/viewpoints.py [--out DIR] [EXTRA_OVERRIDES ...]
 """
@@ -98,11 +98,10 @@ def plot_placements(places: dict, out: Path) -> list[Path]:
 
 
 def main() -> int:
-    from cable_yaw.sim.campaign import Job, run_campaign
-
     from cable_yaw.analysis.sweeps import to_markdown
-    from cable_yaw.cli import compose
-    from cable_yaw.io.runlog import write_text_atomic
+    from cable_yaw.cli.app import compose
+    from cable_yaw.io.atomic import write_text_atomic
+    from cable_yaw.runs.campaign import Job, run_campaign
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", default="outputs/viewpoints")

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from cable_yaw.io.runlog import write_text_atomic
+from cable_yaw.io.atomic import write_text_atomic
 
 STUDY_FILE = "optuna.db"  # the study's SQLite file in a tuning sweep's folder
 MIN_TRIALS_FOR_IMPORTANCE = 10  # completed trials; fewer give importances that mean nothing

@@ -104,7 +104,7 @@ class SearchSpaceError(ValueError):
 
 
 def _refuse(message: str) -> None:
-    from cable_yaw.cli import _cut
+    from cable_yaw.cli.app import _cut
 
     print(f"cable-yaw: error: {_cut(' '.join(message.split()))}", file=sys.stderr)
     raise SystemExit(2)
@@ -247,7 +247,7 @@ class CableYawOptunaSweeper(Sweeper):
         """Why a composed trial config saturates the rotors at hover, or None (or not checked)."""
         if self.hover_check is None:
             return None
-        from cable_yaw.cli import to_run_config
+        from cable_yaw.cli.app import to_run_config
         from cable_yaw.control.hover_headroom import HoverReference, hover_saturation
         from cable_yaw.params import make_plant_params
 
@@ -257,7 +257,7 @@ class CableYawOptunaSweeper(Sweeper):
         )
 
     def _trial_config(self, compose: Any, overrides: list[str]) -> tuple[DictConfig | None, str | None]:
-        from cable_yaw.cli import check_sweep_job
+        from cable_yaw.cli.app import check_sweep_job
 
         cfg, reason = check_sweep_job(functools.partial(compose, overrides))
         if cfg is not None:
