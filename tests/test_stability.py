@@ -220,6 +220,18 @@ def test_short_filter_time_constant_growth_rate_matches_the_simulation():
         assert cy.linearise(cy.compose(["controller.tau_f=0.05"]), at=at, check=False).spectral_radius < 1.0
 
 
+@pytest.mark.parametrize("disturbance", ["paper", "none"])
+def test_short_filter_loss_is_the_rotor_limit(disturbance):
+    """tau_f = 0.05 s is linearly stable (above), diverges with the paper's rotors (f_max = 4 N)
+    and completes the whole slow path once the rotors may give 40 N: the loss is the saturation,
+    not an eigenvalue crossing (docs/REPRODUCTION.md §7)."""
+    from cable_yaw.sim.runner import prepare, simulate
+
+    base = ["controller.tau_f=0.05", f"disturbance={disturbance}", "sim.t_end=150"]
+    assert simulate(prepare(cy.compose([*base, "plant.rotor_thrust_max=4.0"]))).status == "diverged"
+    assert simulate(prepare(cy.compose([*base, "plant.rotor_thrust_max=40.0"]))).status == "completed"
+
+
 def test_steady_motion_reference_is_consistent():
     """SteadyMotion's x0d, v0d, a0d, jerk are each other's derivatives (central differences,
     error ~ dt^2 x the next derivative: 1e-6 at dt = 1e-4 s), the ramp ends at a, from rest."""

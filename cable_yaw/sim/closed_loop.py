@@ -233,13 +233,19 @@ class RunData(NamedTuple):
     E: object  # the effects' buffers (cable_yaw.sim.effects.EffectData)
 
 
-@jit
-def run_chunk(s_begin, s_end, n_log, M, D):
+def run_chunk(s_begin: int, s_end: int, n_log: int, M: RunModel, D: RunData) -> tuple[int, int, int, int]:
     """Advance the closed loop of :class:`RunModel` ``M`` on :class:`RunData` ``D`` over plant
     steps [s_begin, s_end), ``n_log`` samples logged before. Returns (next step, samples logged
-    so far, status RUNNING or DIVERGED, reason code)."""
-    if M.E.measure or M.E.DL.cmd_on:  # delays or sensing errors (§19): the loop that has them
-        return _run_chunk_effects(s_begin, s_end, n_log, M, D)
+    so far, status RUNNING or DIVERGED, reason code). Chooses the compiled loop in Python, so
+    that a run compiles only the loop it uses: the one with delays or sensing errors (§19) is
+    compiled only by a run that has them."""
+    loop = _run_chunk_effects if M.E.measure or M.E.DL.cmd_on else _run_chunk_plain
+    return loop(s_begin, s_end, n_log, M, D)
+
+
+@jit
+def _run_chunk_plain(s_begin, s_end, n_log, M, D):
+    """:func:`run_chunk` without delays and sensing errors: the controllers read the true state."""
     P, PC, C, y, CS, LB = M.P, M.PC, M.C, D.y, D.CS, D.LB
     h = M.S.h
     for s in range(s_begin, s_end):
