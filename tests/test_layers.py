@@ -21,6 +21,7 @@ BASE = {
     "geometry",
     "io",
     "monte_carlo",
+    "noise",
     "params",
     "reference",
     "registry",

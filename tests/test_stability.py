@@ -62,7 +62,7 @@ def test_plant_alone_reproduces_hand_computed_frequencies():
     S = make_step_params(cy.IntegratorConfig())
     n, steps = P.n, 5
     base = RunData(hover_state(P), CtrlState(*[np.zeros(1)] * len(CtrlState._fields)), make_workspace(n),
-                   np.zeros((n + 1, 6)), make_log_buffers(0, n))  # fmt: skip
+                   np.zeros((n + 1, 6)), make_log_buffers(0, n), np.zeros((n, 4)), None)  # fmt: skip
     layout = plant_layout(n)
     J = fd_jacobian(plant_map(S, P, hover_rotor_thrusts(P), steps), base, layout)
     s = np.log(spectrum(J, steps * S.h).eigenvalues.astype(complex)) / (steps * S.h)

@@ -277,6 +277,8 @@ def test_optional_datasets_round_trip_and_are_not_in_summaries(tmp_path):
     r = run(prepare(cfg), tmp_path / "full", show=False, fsync=False)
     log = load_run(r.path)
     for spec in OPTIONAL_SCHEMA:
+        if not spec.path.startswith(("wind/", "downwash/")):
+            continue  # the datasets of other effects (off here)
         np.testing.assert_array_equal(log[spec.path], r.datasets[spec.path])
         assert log.units(spec.path) == spec.units
     cfg.sim.log = "summary"

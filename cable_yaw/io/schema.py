@@ -219,9 +219,26 @@ ALL_ROOT_ATTRIBUTES = (*ROOT_ATTRIBUTES, *OPTIONAL_ROOT_ATTRIBUTES)
 ROOT_ATTRIBUTES_BY_NAME: dict[str, AttrSpec] = {a.name: a for a in ALL_ROOT_ATTRIBUTES}
 
 
-def schema_markdown(specs: Sequence[DatasetSpec] = SCHEMA) -> str:
-    """The datasets of :data:`SCHEMA` (or ``specs``, e.g. :data:`OPTIONAL_SCHEMA`) as a Markdown
-    table (path, shape, units, frame, meaning)."""
+def _markdown_table(specs: Sequence[DatasetSpec]) -> list[str]:
     rows = ["| dataset | shape | units | frame | meaning |", "|---|---|---|---|---|"]
-    rows += [f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in specs]
+    return rows + [
+        f"| `/{s.path}` | {s.shape_text} | {s.units} | {s.frame} | {s.description} |" for s in specs
+    ]
+
+
+def schema_markdown(specs: Sequence[DatasetSpec] | None = None) -> str:
+    """The datasets of ``specs`` as a Markdown table (path, shape, units, frame, meaning); by
+    default those of :data:`SCHEMA`, then those of :data:`OPTIONAL_SCHEMA` as a second one (the
+    end of docs/RUNLOG.md)."""
+    if specs is not None:
+        return "\n".join(_markdown_table(specs)) + "\n"
+    rows = _markdown_table(SCHEMA)
+    rows += [
+        "",
+        "### Optional datasets (effects, `docs/MODEL.md` §17, §19)",
+        "",
+        "Present in a full log exactly when their effect was on (never in a summary log).",
+        "",
+    ]
+    rows += _markdown_table(OPTIONAL_SCHEMA)
     return "\n".join(rows) + "\n"

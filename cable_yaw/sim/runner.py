@@ -179,6 +179,26 @@ def initial_state(pp: Prepared) -> np.ndarray:
     return hover_state(pp.P, x0=np.asarray(pp.TP.start_position(), dtype=float))
 
 
+def run_model(pp: Prepared, ref: Any, DP: Any = None, log_every: int | None = None) -> RunModel:
+    """The loop's constant bundle of a prepared run with the reference table ``ref`` (and, when
+    given, other disturbances or another log period: the stability analysis drives the loop so)."""
+    P = pp.P
+    AN = noise_table(*pp.thrust_noise, pp.n_steps, P.n)
+    PC = P if pp.PC is None else pp.PC
+    DP = pp.DP if DP is None else DP
+    return RunModel(P, pp.S, pp.C, ref, pp.HP, DP, pp.limits, log_every or pp.log_every, PC, AN, pp.E)
+
+
+def run_data(pp: Prepared, y0: np.ndarray, n_log_max: int) -> RunData:
+    """The loop's mutable bundle of a prepared run from the plant state ``y0`` (18 + 24n,), a zero
+    controller state (§11.6) and room for ``n_log_max`` log samples."""
+    n = pp.P.n
+    CS = make_ctrl_state(n)
+    ED = make_effect_data(pp.E, n, y0, CS, n_log_max)
+    fcmd = np.zeros((n, 4)) if pp.rotors is None else pp.rotors.copy()
+    return RunData(y0, CS, make_workspace(n), np.zeros((n + 1, 6)), make_log_buffers(n_log_max, n), fcmd, ED)
+
+
 def simulate(
     pp: Prepared,
     progress: Callable[[float, float], None] | None = None,
@@ -190,15 +210,10 @@ def simulate(
     section there, so that a Ctrl-C from then on cannot lose what was simulated)."""
     P, S = pp.P, pp.S
     ref = build_reference_table(pp.TP, S.h, pp.C.coop_every, pp.n_steps)
-    AN = noise_table(*pp.thrust_noise, pp.n_steps, P.n)
-    PC = P if pp.PC is None else pp.PC
-    M = RunModel(P, S, pp.C, ref, pp.HP, pp.DP, pp.limits, pp.log_every, PC, AN, pp.E)
+    M = run_model(pp, ref)
     n_log_max = -(-pp.n_steps // pp.log_every)  # samples at the steps s % log_every == 0, s < n_steps
-    LB = make_log_buffers(n_log_max, P.n)
-    y0, CS = initial_state(pp), make_ctrl_state(P.n)
-    ED = make_effect_data(pp.E, P.n, y0, CS, n_log_max)
-    fcmd = np.zeros((P.n, 4)) if pp.rotors is None else pp.rotors.copy()
-    D = RunData(y0, CS, make_workspace(P.n), np.zeros((P.n + 1, 6)), LB, fcmd, ED)
+    D = run_data(pp, initial_state(pp), n_log_max)
+    LB, ED = D.LB, D.E
     chunk = max(1, int(round(CHUNK_SECONDS / S.h)))
     s, n_log, status, reason = 0, 0, 0, 0
     interrupted = False

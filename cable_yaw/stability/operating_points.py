@@ -27,7 +27,6 @@ import numpy as np
 
 from cable_yaw.config import DisturbanceConfig, RunConfig, plain
 from cable_yaw.control.params import ATT_FF_FD, CABLE_FF_FD
-from cable_yaw.control.state import make_ctrl_state
 from cable_yaw.params import ParameterError
 from cable_yaw.plant.state import SLOT_R0, SLOT_V0, SLOT_X0, StateView, hover_state
 from cable_yaw.scenario.disturbance import make_disturbance_params
@@ -35,8 +34,7 @@ from cable_yaw.scenario.figure_eight import FigureEight
 from cable_yaw.scenario.reference import build_reference_table
 from cable_yaw.scenario.steady import SteadyMotion
 from cable_yaw.sim.closed_loop import DIVERGED, RunData, RunModel, make_log_buffers, run_chunk
-from cable_yaw.sim.integrator import make_workspace
-from cable_yaw.sim.runner import Prepared, prepare
+from cable_yaw.sim.runner import Prepared, prepare, run_data, run_model
 from cable_yaw.stability.linearise import (
     EPS,
     EPS_CHECK,
@@ -129,14 +127,12 @@ def _no_disturbance():
 
 def _model(pp: Prepared, traj, n_steps: int, log_every: int | None = None) -> RunModel:
     ref = build_reference_table(traj, pp.S.h, pp.C.coop_every, n_steps)
-    return RunModel(pp.P, pp.S, pp.C, ref, pp.HP, _no_disturbance(), pp.limits, log_every or pp.log_every)
+    return run_model(pp, ref, _no_disturbance(), log_every)
 
 
 def _fresh(pp: Prepared, x0) -> RunData:
     """The static hover state at ``x0`` (§11.6) and a zero controller state, logging nothing."""
-    n = pp.P.n
-    return RunData(hover_state(pp.P, x0=np.asarray(x0, float)), make_ctrl_state(n), make_workspace(n),
-                   np.zeros((n + 1, 6)), make_log_buffers(0, n))  # fmt: skip
+    return run_data(pp, hover_state(pp.P, x0=np.asarray(x0, float)), 0)
 
 
 def _advance(M: RunModel, D: RunData, s0: int, s1: int, what: str) -> None:
@@ -294,6 +290,11 @@ def linearise_prepared(pp: Prepared, at: str = "hover", periods: int = 1, settle
 
 
 def _linearise(pp, at, periods, settle_s, accel, direction, check) -> Linearisation:
+    if pp.E.measure or pp.E.DL.cmd_on or pp.thrust_noise[0] > 0:  # no smooth map to linearise
+        raise ParameterError(
+            "stability: delays, sensing errors and thrust noise are not linearised"
+            " (delay=none, sensing=none, actuators.thrust_noise_std=0)"
+        )
     op = operating_point(pp, at, periods, settle_s, accel, direction)
     layout = loop_layout(pp.P.n, pp.C, pp.HP)
     F = loop_map(op.M, op.s0, op.periods)

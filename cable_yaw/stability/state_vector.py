@@ -91,6 +91,8 @@ def copy_data(D: RunData) -> RunData:
         Workspace(*(a.copy() for a in D.ws)),
         D.dist.copy(),
         D.LB,
+        D.fcmd.copy(),
+        D.E,  # the delay and sensing buffers: unused (the linearisation refuses those effects)
     )
 
 
