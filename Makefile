@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2
 
 # a small sweep through hydra/launcher=slurm, checked and resumed, on the Slurm cluster that answers
 # `sinfo` or else on a private single-node one (as root: installs slurmctld/slurmd/munge if missing,
