@@ -233,6 +233,27 @@ class RunData(NamedTuple):
     E: object  # the effects' buffers (cable_yaw.sim.effects.EffectData)
 
 
+@jit(inline="always")
+def _plant_step(s, logging, n_log, M, D):
+    """One RKMK4 step of the plant from plant step s with the held rotor commands, through the
+    true rotors and their thrust noise when there are any (plant.actuator_errors); with
+    ``logging`` the tensions of the step's first stage complete sample ``n_log``. Returns the
+    samples logged so far."""
+    y, CS = D.y, D.CS
+    noisy = M.AN.shape[0] > 0
+    fcmd = (
+        true_rotor_inputs(y, CS.rotor_cmd, M.AN, s, D.fcmd) if noisy or D.fcmd.shape[1] > 4 else CS.rotor_cmd
+    )
+    step(y, M.S, M.P, fcmd, D.dist, D.ws)
+    if noisy:
+        remove_thrust_noise(y, M.AN, s)
+    if logging:
+        for i in range(M.P.n):
+            D.LB.T[n_log, i] = D.ws.tension[i]
+        n_log += 1
+    return n_log
+
+
 def run_chunk(s_begin: int, s_end: int, n_log: int, M: RunModel, D: RunData) -> tuple[int, int, int, int]:
     """Advance the closed loop of :class:`RunModel` ``M`` on :class:`RunData` ``D`` over plant
     steps [s_begin, s_end), ``n_log`` samples logged before. Returns (next step, samples logged
@@ -260,19 +281,7 @@ def _run_chunk_plain(s_begin, s_end, n_log, M, D):
         logging = s % M.log_every == 0 and n_log < LB.tau.shape[0]
         if logging:
             _log_sample(n_log, tau, y, P, CS, D.dist, LB)
-        noisy = M.AN.shape[0] > 0  # the true rotors and their noise (plant.actuator_errors)
-        fcmd = (
-            true_rotor_inputs(y, CS.rotor_cmd, M.AN, s, D.fcmd)
-            if noisy or D.fcmd.shape[1] > 4
-            else CS.rotor_cmd
-        )
-        step(y, M.S, P, fcmd, D.dist, D.ws)
-        if noisy:
-            remove_thrust_noise(y, M.AN, s)
-        if logging:
-            for i in range(P.n):
-                LB.T[n_log, i] = D.ws.tension[i]
-            n_log += 1
+        n_log = _plant_step(s, logging, n_log, M, D)
         reason = _diverged(y, P, M.lim, CS.flags[2])
         if reason != 0:
             return s + 1, n_log, DIVERGED, reason
@@ -311,19 +320,7 @@ def _run_chunk_effects(s_begin, s_end, n_log, M, D):
         if logging:
             _log_sample(n_log, tau, y, P, CS, D.dist, LB)
             log_effects(n_log, P.n, E, D.E)
-        noisy = M.AN.shape[0] > 0  # the true rotors and their noise, as in run_chunk
-        fcmd = (
-            true_rotor_inputs(y, CS.rotor_cmd, M.AN, s, D.fcmd)
-            if noisy or D.fcmd.shape[1] > 4
-            else CS.rotor_cmd
-        )
-        step(y, M.S, P, fcmd, D.dist, D.ws)
-        if noisy:
-            remove_thrust_noise(y, M.AN, s)
-        if logging:
-            for i in range(P.n):
-                LB.T[n_log, i] = D.ws.tension[i]
-            n_log += 1
+        n_log = _plant_step(s, logging, n_log, M, D)
         reason = _diverged(y, P, M.lim, CS.flags[2])
         if reason != 0:
             return s + 1, n_log, DIVERGED, reason
