@@ -55,7 +55,7 @@ class PlantParams(NamedTuple):
     c_tau: float
     tau_m: float
     f_max: float
-    aero: AeroParams = AERO_OFF  # wind drag and downwash (cable_yaw.airflow; off: the plant as before)
+    aero: AeroParams | None = AERO_OFF  # wind drag and downwash (cable_yaw.airflow; None: off)
 
 
 class StepParams(NamedTuple):
@@ -63,6 +63,9 @@ class StepParams(NamedTuple):
 
     h: float
     method: int  # METHOD_RKMK4 | METHOD_RK4_PROJECTED
+    # the method as a type: True for METHOD_RK4_PROJECTED, None for METHOD_RKMK4. integrator.step
+    # branches on ``is None``, which numba decides when it compiles, so a run compiles only its step
+    projected: bool | None = None
 
 
 def _inertia(field: str, value: Any) -> np.ndarray:
@@ -231,9 +234,11 @@ def with_model(P: PlantParams, field: str, **values: Any) -> PlantParams:
 def make_step_params(cfg: IntegratorConfig | None = None) -> StepParams:
     """Validated :class:`StepParams` from an :class:`IntegratorConfig`."""
     cfg = cfg or IntegratorConfig()
+    method = _choice("sim.integrator.method", cfg.method, INTEGRATORS)
     return StepParams(
         h=_positive("sim.integrator.step", cfg.step, "s"),
-        method=_choice("sim.integrator.method", cfg.method, INTEGRATORS),
+        method=method,
+        projected=True if method == METHOD_RK4_PROJECTED else None,
     )
 
 

@@ -8,12 +8,16 @@ The study is read from the SQLite file the sweeper keeps in the sweep folder (:d
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from cable_yaw.io.atomic import write_text_atomic
+
+if TYPE_CHECKING:
+    import pandas as pd
+# pandas is imported where it is used: Hydra's plugin scan imports this module (for STUDY_FILE) in
+# every `cable-yaw run`, which should not pay for pandas (0.6 s)
 
 STUDY_FILE = "optuna.db"  # the study's SQLite file in a tuning sweep's folder
 MIN_TRIALS_FOR_IMPORTANCE = 10  # completed trials; fewer give importances that mean nothing
@@ -38,6 +42,8 @@ def load_study(multirun_dir: str | Path) -> Any:
 def trials_frame(study: Any) -> pd.DataFrame:
     """One row per trial: number, state, value(s), params, and the sweeper's notes (run status,
     the reason a trial was refused or failed, whether an interrupt ended it)."""
+    import pandas as pd
+
     rows = []
     for t in study.get_trials(deepcopy=False):
         row: dict[str, Any] = {"trial": t.number, "state": t.state.name}
@@ -109,6 +115,8 @@ def importances(study: Any) -> tuple[dict[str, float] | None, str]:
 
 def optuna_report(multirun_dir: str | Path, out: Path) -> tuple[list[str], list[Path]]:
     """Markdown lines (best trials, importances) and files (``optuna_trials.csv``, the history plot)."""
+    import pandas as pd
+
     from cable_yaw.analysis.sweeps import to_markdown
 
     study = load_study(multirun_dir)

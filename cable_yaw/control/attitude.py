@@ -26,7 +26,7 @@ controller_moment = _DISPATCH.controller_moment
 DISPATCHED_CONTROLLERS = _DISPATCH.DISPATCHED_CONTROLLERS
 
 
-@jit(inline="always")
+@jit
 def attitude_update(y, P, C, CS):
     """Rotor commands for every quadrotor into ``CS.rotor_cmd`` (n, 4), the demanded moments into
     ``CS.M_cmd`` (n, 3), and one step of the attitude integrals ``CS.integ`` (the last

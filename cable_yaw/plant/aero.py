@@ -139,12 +139,13 @@ def aero_terms(y, P, wind, terms):
         downwash_on_rod(y, P, terms)
 
 
-@jit(inline="always")
-def with_aero(y, P, dist, wind, terms, out):
-    """The disturbance input the plant sees at state ``y``: ``dist`` itself when every
-    aerodynamic effect is off; else ``out`` (n + 1, 6) <- dist plus the aerodynamic wrench
-    (payload: wind drag + downwash force, downwash moment; quadrotor i: its wind drag)."""
-    if not (P.aero.wind or P.aero.downwash):
+@jit
+def with_aero(y, P, aero, dist, wind, terms, out):
+    """The disturbance input the plant sees at state ``y``: ``dist`` itself without aerodynamic
+    effects (``aero`` = P.aero is None: numba prunes the rest at compile time, so the plant
+    without them compiles none of it); else ``out`` (n + 1, 6) <- dist plus the aerodynamic
+    wrench (payload: wind drag + downwash force, downwash moment; quadrotor i: its wind drag)."""
+    if aero is None:
         return dist
     aero_terms(y, P, wind, terms)
     for r in range(dist.shape[0]):
@@ -158,9 +159,14 @@ def with_aero(y, P, dist, wind, terms, out):
     return out
 
 
-@jit(inline="always")
+@jit
 def hold_wind(A, s, wind):
-    """``wind`` (3,) <- row s of the wind table (the last row after its end)."""
+    """``wind`` (3,) <- row s of the wind table (the last row after its end); nothing without
+    wind (``A`` = P.aero None, pruned at compile time, or its wind off)."""
+    if A is None:
+        return
+    if not A.wind:
+        return
     k = min(s, A.table.shape[0] - 1)
     for j in range(3):
         wind[j] = A.table[k, j]

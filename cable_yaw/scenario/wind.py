@@ -225,6 +225,6 @@ def with_airflow(P: PlantParams, wind: WindConfig, downwash: DownwashConfig, h: 
     the wind on, the wind table over the K plant steps of length h (s). Validates both groups."""
     WP = make_wind_params(wind)
     A = make_aero_params(wind, downwash)
-    if A.wind:
+    if A is not None and A.wind:
         A = A._replace(table=np.ascontiguousarray(wind_table(WP, h, K)))
     return P._replace(aero=A)

@@ -59,7 +59,7 @@ def _terms_of_samples(Y, P, log_every, wind, terms, winds):
 def aero_datasets(datasets: dict[str, np.ndarray], P: PlantParams, log_every: int) -> dict[str, np.ndarray]:
     """The optional datasets of the effects that are on (none when both are off)."""
     A = P.aero
-    if not (A.wind or A.downwash):
+    if A is None:
         return {}
     Y = logged_states(datasets, P.n)
     N = Y.shape[0]

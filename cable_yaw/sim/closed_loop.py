@@ -203,7 +203,7 @@ class RunModel(NamedTuple):
     (plant steps per sample), the controller's model ``PC`` (the bundle the cooperative and
     attitude layers read; ``P`` itself without mismatch, cable_yaw.model_mismatch), the thrust
     noise ``AN`` (n_steps, n, 4) N (empty without, plant.actuator_errors) and the delays and
-    sensing errors ``E``."""
+    sensing errors ``E`` (None without any)."""
 
     P: object
     S: object
@@ -215,14 +215,15 @@ class RunModel(NamedTuple):
     log_every: int
     PC: object
     AN: np.ndarray
-    E: object  # the delays and sensing errors (cable_yaw.sim.effects.EffectParams), §19
+    E: object  # the delays and sensing errors (cable_yaw.sim.effects.EffectParams), §19, or None
 
 
 class RunData(NamedTuple):
     """The mutable state of a run, written in place by the loop: plant state ``y`` (18 + 24n,),
     controller state ``CS``, integrator workspace ``ws``, held disturbances ``dist`` (n + 1, 6),
     the log buffers ``LB``, the held inputs of the true rotors ``fcmd`` (n, 4), or (n, 12) with
-    per-rotor gains and time constants (plant.actuator_errors), and the effects' buffers ``E``."""
+    per-rotor gains and time constants (plant.actuator_errors), and the effects' buffers ``E``
+    (None without effects)."""
 
     y: np.ndarray
     CS: object
@@ -230,7 +231,7 @@ class RunData(NamedTuple):
     dist: np.ndarray
     LB: LogBuffers
     fcmd: np.ndarray
-    E: object  # the effects' buffers (cable_yaw.sim.effects.EffectData)
+    E: object  # the effects' buffers (cable_yaw.sim.effects.EffectData), or None
 
 
 @jit(inline="always")
@@ -260,7 +261,7 @@ def run_chunk(s_begin: int, s_end: int, n_log: int, M: RunModel, D: RunData) -> 
     so far, status RUNNING or DIVERGED, reason code). Chooses the compiled loop in Python, so
     that a run compiles only the loop it uses: the one with delays or sensing errors (§19) is
     compiled only by a run that has them."""
-    loop = _run_chunk_effects if M.E.measure or M.E.DL.cmd_on else _run_chunk_plain
+    loop = _run_chunk_plain if M.E is None else _run_chunk_effects
     return loop(s_begin, s_end, n_log, M, D)
 
 
@@ -272,8 +273,7 @@ def _run_chunk_plain(s_begin, s_end, n_log, M, D):
     for s in range(s_begin, s_end):
         tau = s * h
         disturbance(tau, M.DP, P.n, D.dist)
-        if P.aero.wind:
-            hold_wind(P.aero, s, D.ws.wind)  # the wind of step s, held over it (plant/aero.py)
+        hold_wind(P.aero, s, D.ws.wind)  # the wind of step s, held over it (plant/aero.py)
         if s % C.coop_every == 0:
             cooperative_update(tau, y, PC, C, M.ref, M.HP, CS, D.ws.k[0], s // C.coop_every)
         if s % C.att_every == 0:
@@ -301,8 +301,7 @@ def _run_chunk_effects(s_begin, s_end, n_log, M, D):
     for s in range(s_begin, s_end):
         tau = s * h
         disturbance(tau, M.DP, P.n, D.dist)
-        if P.aero.wind:
-            hold_wind(P.aero, s, D.ws.wind)
+        hold_wind(P.aero, s, D.ws.wind)
         if E.DL.sense_on:
             store_state(s, y, D.E.DD)
         coop, att = s % C.coop_every == 0, s % C.att_every == 0

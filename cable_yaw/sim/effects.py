@@ -106,6 +106,12 @@ def make_effect_params(cfg: Any, n: int, h: float, coop_every: int, att_every: i
     return EffectParams(DL.sense_on or SP.on, DL, SP, float(h))
 
 
+def effects_on(E: EffectParams) -> bool:
+    """Whether a run has any delay or sensing error (else the loop gets no effect bundles:
+    ``RunModel.E`` and ``RunData.E`` are None and the loop without effects runs)."""
+    return bool(E.measure or E.DL.cmd_on)
+
+
 def effect_groups(E: EffectParams) -> dict[str, bool]:
     """Which groups of :data:`EFFECT_LOG_LAYOUT` the run logs."""
     return {"measured": E.measure, "commands": E.DL.cmd_on}

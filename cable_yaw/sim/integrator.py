@@ -35,7 +35,6 @@ from cable_yaw.geometry import (
     store3,
     store33,
 )
-from cable_yaw.params import METHOD_RK4_PROJECTED
 from cable_yaw.plant.aero import with_aero
 from cable_yaw.plant.dynamics import group_rates, rhs
 from cable_yaw.plant.state import (
@@ -146,7 +145,7 @@ def rkmk4_step(y, h, P, fcmd, dist, ws):
                 for d in range(3):
                     theta[g, d] = a * kap[s - 1, g, d]
             _move_groups(y, ys, theta, n)
-        d = with_aero(ys, P, dist, ws.wind, ws.aero, ws.dist_aero)  # dist itself when aero is off
+        d = with_aero(ys, P, P.aero, dist, ws.wind, ws.aero, ws.dist_aero)  # dist without aero
         rhs(ys, P, fcmd, d, k[s], ws.tension if s == 0 else ws.scratch)
         _stage_rates(ys, theta, n, kap[s])
     w = h / 6.0
@@ -173,7 +172,7 @@ def rk4_projected_step(y, h, P, fcmd, dist, ws):
             a = (0.5 if s < 3 else 1.0) * h
             for j in range(N):
                 ys[j] = y[j] + a * k[s - 1, j]
-        d = with_aero(ys, P, dist, ws.wind, ws.aero, ws.dist_aero)  # dist itself when aero is off
+        d = with_aero(ys, P, P.aero, dist, ws.wind, ws.aero, ws.dist_aero)  # dist without aero
         rhs(ys, P, fcmd, d, k[s], ws.tension if s == 0 else ws.scratch)
         group_rates(ys, n, k[s])
     w = h / 6.0
@@ -192,10 +191,17 @@ def rk4_projected_step(y, h, P, fcmd, dist, ws):
 @jit
 def step(y, S, P, fcmd, dist, ws):
     """One plant step with the method of ``S`` (:class:`StepParams`)."""
-    if S.method == METHOD_RK4_PROJECTED:
-        rk4_projected_step(y, S.h, P, fcmd, dist, ws)
+    _step(S.projected, y, S.h, P, fcmd, dist, ws)
+
+
+@jit
+def _step(projected, y, h, P, fcmd, dist, ws):
+    """``projected`` (StepParams.projected) None: RKMK4; True: RK4 and projection. The test is
+    on the argument's type (numba prunes the other branch), so only one method is compiled."""
+    if projected is None:
+        rkmk4_step(y, h, P, fcmd, dist, ws)
     else:
-        rkmk4_step(y, S.h, P, fcmd, dist, ws)
+        rk4_projected_step(y, h, P, fcmd, dist, ws)
 
 
 @jit

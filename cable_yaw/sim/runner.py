@@ -41,7 +41,7 @@ from cable_yaw.sim.closed_loop import (
     make_log_buffers,
     run_chunk,
 )
-from cable_yaw.sim.effects import effect_datasets, make_effect_data, make_effect_params
+from cable_yaw.sim.effects import effect_datasets, effects_on, make_effect_data, make_effect_params
 from cable_yaw.sim.integrator import make_workspace
 from cable_yaw.validate import choice as _choice
 from cable_yaw.validate import fail as _fail
@@ -186,7 +186,8 @@ def run_model(pp: Prepared, ref: Any, DP: Any = None, log_every: int | None = No
     AN = noise_table(*pp.thrust_noise, pp.n_steps, P.n)
     PC = P if pp.PC is None else pp.PC
     DP = pp.DP if DP is None else DP
-    return RunModel(P, pp.S, pp.C, ref, pp.HP, DP, pp.limits, log_every or pp.log_every, PC, AN, pp.E)
+    E = pp.E if effects_on(pp.E) else None  # None: the loop without effects (closed_loop.run_chunk)
+    return RunModel(P, pp.S, pp.C, ref, pp.HP, DP, pp.limits, log_every or pp.log_every, PC, AN, E)
 
 
 def run_data(pp: Prepared, y0: np.ndarray, n_log_max: int) -> RunData:
@@ -194,7 +195,7 @@ def run_data(pp: Prepared, y0: np.ndarray, n_log_max: int) -> RunData:
     controller state (§11.6) and room for ``n_log_max`` log samples."""
     n = pp.P.n
     CS = make_ctrl_state(n)
-    ED = make_effect_data(pp.E, n, y0, CS, n_log_max)
+    ED = make_effect_data(pp.E, n, y0, CS, n_log_max) if effects_on(pp.E) else None
     fcmd = np.zeros((n, 4)) if pp.rotors is None else pp.rotors.copy()
     return RunData(y0, CS, make_workspace(n), np.zeros((n + 1, 6)), make_log_buffers(n_log_max, n), fcmd, ED)
 
