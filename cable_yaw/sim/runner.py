@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from cable_yaw import registry as R
+from cable_yaw.airflow import AERO_OFF
 from cable_yaw.config import RunConfig
 from cable_yaw.control.params import ControlParams, make_control_params
 from cable_yaw.control.state import make_ctrl_state
@@ -184,7 +185,9 @@ def run_model(pp: Prepared, ref: Any, DP: Any = None, log_every: int | None = No
     given, other disturbances or another log period: the stability analysis drives the loop so)."""
     P = pp.P
     AN = noise_table(*pp.thrust_noise, pp.n_steps, P.n)
-    PC = P if pp.PC is None else pp.PC
+    # the controllers model no aerodynamics: their bundle has none, so that a run with wind or
+    # downwash compiles only the plant's kernels anew, not the controllers' (their types hold P's)
+    PC = (P if pp.PC is None else pp.PC)._replace(aero=AERO_OFF)
     DP = pp.DP if DP is None else DP
     E = pp.E if effects_on(pp.E) else None  # None: the loop without effects (closed_loop.run_chunk)
     return RunModel(P, pp.S, pp.C, ref, pp.HP, DP, pp.limits, log_every or pp.log_every, PC, AN, E)
