@@ -12,7 +12,15 @@ import importlib
 import sys
 from collections.abc import Callable
 
-from cable_yaw.cli.app import EXIT_INTERRUPTED, EXIT_OS_ERROR, UsageError, _cmd_run, _cut, _error, _os_error
+from cable_yaw.cli.app import (
+    EXIT_INTERRUPTED,
+    EXIT_OS_ERROR,
+    UsageError,
+    cmd_run,
+    cut,
+    os_error_line,
+    print_error,
+)
 from cable_yaw.cli.commands import _cmd_animate, _cmd_figures, _cmd_plot, _cmd_sweep_report, _cmd_tables
 
 USAGE = """usage: cable-yaw COMMAND [ARGS]
@@ -65,9 +73,9 @@ def main(argv: list[str] | None = None) -> int:
     cmd, rest = argv[0], argv[1:]
     if cmd == "run":
         try:
-            return _cmd_run(rest)
+            return cmd_run(rest)
         except UsageError as exc:
-            _error(str(exc))
+            print_error(str(exc))
             return 2
         except KeyboardInterrupt:  # before Hydra started (composing, validating)
             print("cable-yaw: interrupted (Ctrl-C)", file=sys.stderr)
@@ -81,14 +89,14 @@ def main(argv: list[str] | None = None) -> int:
         try:
             return commands[cmd](rest)
         except UsageError as exc:
-            _error(str(exc))
+            print_error(str(exc))
             return 2
         except KeyboardInterrupt:  # runs already finished are kept; the interrupted one is logged as such
             print(f"cable-yaw: {cmd} interrupted (Ctrl-C)", file=sys.stderr)
             return EXIT_INTERRUPTED
         except OSError as exc:  # the edge: a full disk, a file where a folder belongs, ...
-            _error(f"{cmd}: {_os_error(exc)}")
+            print_error(f"{cmd}: {os_error_line(exc)}")
             return EXIT_OS_ERROR
     allowed = ", ".join(["run", *commands])
-    _error(f"unknown command {_cut(repr(cmd), 60)}; allowed: {allowed} (see cable-yaw --help)")
+    print_error(f"unknown command {cut(repr(cmd), 60)}; allowed: {allowed} (see cable-yaw --help)")
     return 2

@@ -65,13 +65,13 @@ class UsageError(Exception):
     """A bad command line or config, reported as one line with exit status 2."""
 
 
-def _cut(text: str, limit: int = MAX_LINE) -> str:
+def cut(text: str, limit: int = MAX_LINE) -> str:
     if len(text) <= limit:
         return text
     return f"{text[: limit - 40]}... ({len(text)} characters, cut)"
 
 
-def _one_line(exc: BaseException) -> str:
+def one_line(exc: BaseException) -> str:
     """One line for an error, cut to :data:`MAX_LINE`. OmegaConf's refusal of a value (a choice
     outside its registry's enum, a wrong type) is reported as ``field = value: must be one of
     ...``; Hydra wraps it in a "could not merge" message that names neither. Otherwise the reason
@@ -82,24 +82,24 @@ def _one_line(exc: BaseException) -> str:
         msg = str(getattr(cause, "msg", cause)).split("\n")[0]
         m = re.match(r"Invalid value '(.*)', expected one of \[(.*)\]$", msg)
         if m:
-            return _cut(f"{cause.full_key} = {m.group(1)!r}: must be one of {m.group(2)}")
-        return _cut(f"{cause.full_key}: {' '.join(msg.split())}")
+            return cut(f"{cause.full_key} = {m.group(1)!r}: must be one of {m.group(2)}")
+        return cut(f"{cause.full_key}: {' '.join(msg.split())}")
     text = " ".join(str(exc).split()) or exc.__class__.__name__
     if cause is not None and text.startswith("Error merging override"):
         reason = " ".join(str(cause).split("\n")[0].split())
         if reason:
             text = f"{text}: {reason}"
-    return _cut(text)
+    return cut(text)
 
 
-def _error(message: str) -> None:
-    print(f"cable-yaw: error: {_cut(' '.join(str(message).split()))}", file=sys.stderr)
+def print_error(message: str) -> None:
+    print(f"cable-yaw: error: {cut(' '.join(str(message).split()))}", file=sys.stderr)
 
 
-def _os_error(exc: OSError) -> str:
+def os_error_line(exc: OSError) -> str:
     """An OS error as one line naming the path (``cannot write /x/run.h5: No space left on device``)."""
     where = exc.filename if exc.filename is not None else ""
-    what = exc.strerror or _one_line(exc)
+    what = exc.strerror or one_line(exc)
     return f"{where}: {what}" if where else what
 
 
@@ -115,7 +115,7 @@ def check_labels(cfg: RunConfig) -> None:
                 walk(value, f"{prefix}{f.name}.")
             elif f.name == "name" and isinstance(value, str) and not LABEL_RE.fullmatch(value):
                 raise ParameterError(
-                    f"{prefix}{f.name} = {_cut(repr(value), 80)}: a label is used in folder names: 1 to 64"
+                    f"{prefix}{f.name} = {cut(repr(value), 80)}: a label is used in folder names: 1 to 64"
                     " letters, digits and _ . + , = - (starting with a letter or digit)"
                 )
 
@@ -130,7 +130,7 @@ def duplicate_overrides(overrides: list[str]) -> list[str]:
         if sep:
             seen.setdefault(key.lstrip("+~"), []).append(value)
     return [
-        f"{k} given {len(v)} times ({', '.join(_cut(x, 40) for x in v)}): the last value is used"
+        f"{k} given {len(v)} times ({', '.join(cut(x, 40) for x in v)}): the last value is used"
         for k, v in seen.items()
         if len(v) > 1
     ]
@@ -189,7 +189,7 @@ def _expand_sweep(overrides: list[str]) -> tuple[DictConfig, list[list[str]]]:
         except (HydraException, OmegaConfBaseException) as exc:  # e.g. a tuning experiment on a grid sweeper
             if "not in 'CableYawSweeperConf'" in str(exc) or "not in 'OptunaSweeperConf'" in str(exc):
                 raise UsageError(
-                    f"{_one_line(exc)} (a tuning study needs hydra/sweeper=cable_yaw_optuna)"
+                    f"{one_line(exc)} (a tuning study needs hydra/sweeper=cable_yaw_optuna)"
                 ) from None
             raise
     if base.hydra.sweeper.get("_target_") == STOCK_OPTUNA:
@@ -207,27 +207,27 @@ def _expand_sweep(overrides: list[str]) -> tuple[DictConfig, list[list[str]]]:
     return base, [job for batch in batches for job in batch]
 
 
-def _check_writable(run_dir: str, field: str) -> None:
+def check_writable(run_dir: str, field: str) -> None:
     """Refuse an output directory that cannot be created: an empty one (it would be the working
     directory), a name longer than the file system allows, a file in its way; then probe its
     nearest existing ancestor with a temporary directory (permission bits alone do not tell, e.g.
     for root or /proc)."""
     if not str(run_dir).strip():
         raise UsageError(f"{field} is empty: give the folder the run writes into")
-    shown = _cut(repr(str(run_dir)), 120)
+    shown = cut(repr(str(run_dir)), 120)
     p = Path(run_dir).absolute()
     try:
         while not p.exists():
             p = p.parent
     except OSError as exc:
-        raise UsageError(f"{field} = {shown}: {_os_error(exc)}") from None
+        raise UsageError(f"{field} = {shown}: {os_error_line(exc)}") from None
     if not p.is_dir():
         raise UsageError(f"{field} = {shown}: {p} is a file, not a folder")
     name_max = os.pathconf(p, "PC_NAME_MAX") if hasattr(os, "pathconf") else 255
     for part in Path(run_dir).parts:
         if len(part.encode()) > name_max:
             raise UsageError(
-                f"{field} = {shown}: the folder name {_cut(part, 40)!r} has {len(part.encode())} bytes,"
+                f"{field} = {shown}: the folder name {cut(part, 40)!r} has {len(part.encode())} bytes,"
                 f" more than the {name_max} the file system allows (a label too long?)"
             )
     try:
@@ -261,12 +261,12 @@ def _check_job(cfg: DictConfig, multirun: bool) -> None:
         run_dir = cfg.hydra.sweep.dir if multirun else cfg.hydra.run.dir
         run_cfg = to_run_config(cfg)
     except (HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
-        raise UsageError(_one_line(exc)) from None
-    _check_writable(str(run_dir or ""), "hydra.sweep.dir" if multirun else "hydra.run.dir")
+        raise UsageError(one_line(exc)) from None
+    check_writable(str(run_dir or ""), "hydra.sweep.dir" if multirun else "hydra.run.dir")
     try:
         check_config(run_cfg, str(run_dir))
     except (ParameterError, ValueError, OverflowError) as exc:
-        raise UsageError(_one_line(exc)) from None
+        raise UsageError(one_line(exc)) from None
     return str(run_dir)
 
 
@@ -277,18 +277,18 @@ def check_sweep_job(compose_job: Callable[[], DictConfig]) -> tuple[DictConfig |
         cfg = compose_job()
         _check_job(cfg, multirun=True)
     except (HydraException, OmegaConfBaseException, ValueError, UsageError) as exc:
-        return None, _one_line(exc)
+        return None, one_line(exc)
     return cfg, None
 
 
 def validate_sweep_job(compose_job: Callable[[], DictConfig], context: str = "") -> DictConfig:
     """Compose one job of a sweep and check it; the sweeper calls this for every job before it
     creates the sweep directory. A bad job stops the command with one line on stderr and exit
-    status 2 (a SystemExit, which Hydra lets through and :func:`_cmd_run` returns); ``context``
+    status 2 (a SystemExit, which Hydra lets through and :func:`cmd_run` returns); ``context``
     starts that line (e.g. which Monte Carlo distribution the job probes)."""
     cfg, reason = check_sweep_job(compose_job)
     if cfg is None:
-        print(f"cable-yaw: error: {_cut(context + reason)}", file=sys.stderr)
+        print(f"cable-yaw: error: {cut(context + reason)}", file=sys.stderr)
         raise SystemExit(2)
     return cfg
 
@@ -306,7 +306,7 @@ def validate(overrides: list[str], multirun: bool) -> tuple[int, str | None]:
     try:
         base, jobs = _expand_sweep(overrides) if multirun else (None, [overrides])
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
-        raise UsageError(_one_line(exc)) from None
+        raise UsageError(one_line(exc)) from None
     if base is not None and base.hydra.sweeper.get("_target_") in OWN_SWEEPERS:
         return len(jobs), None
     run_dir = None
@@ -315,7 +315,7 @@ def validate(overrides: list[str], multirun: bool) -> tuple[int, str | None]:
             try:
                 cfg = hydra_compose(config_name="config", overrides=job, return_hydra_config=True)
             except (HydraException, OmegaConfBaseException, ValueError) as exc:
-                raise UsageError(_one_line(exc)) from None
+                raise UsageError(one_line(exc)) from None
             run_dir = _check_job(cfg, multirun)
     return len(jobs), (None if multirun else run_dir)
 
@@ -330,13 +330,13 @@ def _hydra_run(cfg: DictConfig) -> str:
     out_dir = Path(hc.runtime.output_dir)
     overrides = list(hc.overrides.task)
     multirun = hc.mode is not None and str(hc.mode).endswith("MULTIRUN")
-    tag = f"[{hc.job.num}] {_cut(' '.join(overrides), 1000)}" if multirun else ""
+    tag = f"[{hc.job.num}] {cut(' '.join(overrides), 1000)}" if multirun else ""
     try:
         run_cfg = to_run_config(cfg)
         pp = check_config(run_cfg)
     except ParameterError as exc:  # validated before any job ran; kept for direct Hydra use
         _remove_hydra_dir(out_dir)
-        _error(str(exc))
+        print_error(str(exc))
         sys.exit(2)
     warnings = duplicate_overrides(overrides)
     for w in warnings:
@@ -349,7 +349,7 @@ def _hydra_run(cfg: DictConfig) -> str:
             pp, out_dir, overrides=overrides, show=not multirun, fsync=not multirun, warnings=warnings
         )
     except RunDirBusy as exc:  # another process's run: never write into its folder
-        _error(str(exc))
+        print_error(str(exc))
         sys.exit(2)
     except RunInterrupted as exc:
         if multirun:
@@ -358,15 +358,15 @@ def _hydra_run(cfg: DictConfig) -> str:
         raise
     except Exception as exc:  # noqa: BLE001 - a failing job is recorded and never stops a sweep
         if not multirun and isinstance(exc, OSError):  # the edge: e.g. a full disk, one line naming the path
-            _error(f"cannot write {_os_error(exc)}")
+            print_error(f"cannot write {os_error_line(exc)}")
             sys.exit(EXIT_OS_ERROR)
         if not multirun and isinstance(exc, ParameterError):  # e.g. the disk filled since the check
-            _error(str(exc))
+            print_error(str(exc))
             sys.exit(2)
         if not multirun:
             raise
         _record_failed_job(out_dir, exc)
-        print(f"{tag}: error ({_one_line(exc)}) ({out_dir})")
+        print(f"{tag}: error ({one_line(exc)}) ({out_dir})")
         return "error"
     if multirun:
         print(f"{tag}: {result.status} ({out_dir})")
@@ -387,11 +387,11 @@ def skipped_line(tag: str, status: str, out_dir: Path | str) -> str:
 def _record_failed_job(out_dir: Path, exc: BaseException) -> None:
     from cable_yaw.io.atomic import write_json_atomic
 
-    reason = _os_error(exc) if isinstance(exc, OSError) else _one_line(exc)
+    reason = os_error_line(exc) if isinstance(exc, OSError) else one_line(exc)
     try:
         write_json_atomic(out_dir / "metrics.json", {"status": "error", "status_reason": reason})
     except OSError as write_exc:  # e.g. the full disk that failed the job: say so, go on
-        _error(f"cannot record the failed job: {_os_error(write_exc)}")
+        print_error(f"cannot record the failed job: {os_error_line(write_exc)}")
 
 
 def _remove_hydra_dir(out_dir: Path) -> None:
@@ -410,11 +410,11 @@ HYDRA_FLAGS = (
 )  # fmt: skip
 
 
-def _cmd_run(args: list[str]) -> int:
+def cmd_run(args: list[str]) -> int:
     unknown = [a for a in args if a.startswith("-") and a.split("=", 1)[0] not in HYDRA_FLAGS]
     if unknown:  # Hydra's parser would print its whole usage
         raise UsageError(
-            f"run: unknown option {_cut(unknown[0], 60)!r}; run takes overrides KEY=VALUE and Hydra's"
+            f"run: unknown option {cut(unknown[0], 60)!r}; run takes overrides KEY=VALUE and Hydra's"
             " flags (cable-yaw run --help)"
         )
     multirun = "-m" in args or "--multirun" in args
@@ -427,7 +427,7 @@ def _cmd_run(args: list[str]) -> int:
     try:
         _, run_dir = validate(overrides, multirun)
     except UsageError as exc:
-        _error(str(exc))
+        print_error(str(exc))
         return 2
     if run_dir is not None and all(a in overrides for a in args):
         # a single run: hold its folder before Hydra writes its record there, and have Hydra use
@@ -451,10 +451,10 @@ def _locked_single_run(args: list[str], run_dir: str) -> int:
             _remove_hydra_dir(Path(run_dir))
         return code
     except RunDirBusy as exc:
-        _error(str(exc))
+        print_error(str(exc))
         return 2
     except OSError as exc:
-        _error(f"cannot create the run folder: {_os_error(exc)}")
+        print_error(f"cannot create the run folder: {os_error_line(exc)}")
         return EXIT_OS_ERROR
 
 
@@ -476,9 +476,9 @@ def _launch(args: list[str]) -> int:
         )
         return EXIT_INTERRUPTED
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
-        _error(_one_line(exc))
+        print_error(one_line(exc))
         return 2
     except OSError as exc:  # e.g. a full disk: one line naming the path
-        _error(f"cannot write {_os_error(exc)}")
+        print_error(f"cannot write {os_error_line(exc)}")
         return EXIT_OS_ERROR
     return EXIT_INTERRUPTED if "interrupted" in _statuses else 0

@@ -9,7 +9,7 @@ from pathlib import Path
 from hydra.errors import HydraException
 from omegaconf.errors import OmegaConfBaseException
 
-from cable_yaw.cli.app import UsageError, _check_writable, _cut, _error, _one_line, check_config, compose
+from cable_yaw.cli.app import UsageError, check_config, check_writable, compose, cut, one_line, print_error
 from cable_yaw.params import ParameterError
 
 # what a table means: the runs behind Tables 5 and 6 choose these; an override of them is refused
@@ -40,7 +40,7 @@ def _table_overrides(overrides: list[str]) -> list[str]:
         key = o.partition("=")[0].lstrip("+~")
         if key in TABLE_KEYS or key.startswith("traj.") or key.startswith("hydra"):
             raise UsageError(
-                f"{_cut(o, 80)}: the tables choose {key} themselves (Table 5 is the slow path, Table 6"
+                f"{cut(o, 80)}: the tables choose {key} themselves (Table 5 is the slow path, Table 6"
                 " the fast one, GC against DYGC under both allocation readings); for other runs use"
                 " `cable-yaw run`"
             )
@@ -59,11 +59,11 @@ def _cmd_tables(args: list[str]) -> int:
 
     try:
         overrides, out = _split_out(args, "outputs/tables")
-        _check_writable(str(out), "--out")
+        check_writable(str(out), "--out")
         extra = _table_overrides(overrides)
         jobs = _campaign_jobs(tables_jobs(extra))
     except (UsageError, HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
-        _error(_one_line(exc))
+        print_error(one_line(exc))
         return 2
     reproduce_tables(jobs, out, extra=extra)
     return 0
@@ -74,15 +74,15 @@ def _cmd_figures(args: list[str]) -> int:
 
     try:
         overrides, out = _split_out(args, "outputs/figures")
-        _check_writable(str(out), "--out")
+        check_writable(str(out), "--out")
         extra = _table_overrides(overrides)
         for o in extra:  # the figures plot time series: every dataset at the full rate
             key, _, value = o.partition("=")
             if key.lstrip("+~") == "sim.log" and value != "full":
-                raise UsageError(f"{_cut(o, 80)}: the figures plot time series and need sim.log=full")
+                raise UsageError(f"{cut(o, 80)}: the figures plot time series and need sim.log=full")
         jobs, speed = _campaign_jobs(tables_jobs(extra)), _campaign_jobs(speed_sweep_jobs(compose, extra))
     except (UsageError, HydraException, OmegaConfBaseException, ParameterError, ValueError) as exc:
-        _error(_one_line(exc))
+        print_error(one_line(exc))
         return 2
     reproduce_figures(jobs, speed, out, Path("outputs/tables/runs"), extra=extra)
     return 0
@@ -100,15 +100,15 @@ def _run_file(args: list[str], what: str) -> tuple[Path, Path | None]:
     try:
         log = load_run(path)
     except (RunLogError, OSError) as exc:
-        raise UsageError(_one_line(exc)) from None
+        raise UsageError(one_line(exc)) from None
     if log.form != "full":  # the overview and the snapshots need every dataset at the full rate
         raise UsageError(
-            f"{_cut(str(path), 200)}: a {log.form} log (sim.log={log.form}) holds only the metrics' inputs at"
+            f"{cut(str(path), 200)}: a {log.form} log (sim.log={log.form}) holds only the metrics' inputs at"
             f" {log.attrs.get('sample_hz', 0):g} Hz; {what} needs a full log (run again with sim.log=full)"
         )
     out_path = out if str(out) not in ("", ".") else None
     if out_path is not None:
-        _check_writable(str(out_path if what == "plot" else out_path.parent), "--out")
+        check_writable(str(out_path if what == "plot" else out_path.parent), "--out")
     return path, out_path
 
 
@@ -128,7 +128,7 @@ def _cmd_animate(args: list[str]) -> int:
     try:
         print(animate_run(path, out))
     except (ValueError, RuntimeError) as exc:
-        raise UsageError(_one_line(exc)) from None
+        raise UsageError(one_line(exc)) from None
     return 0
 
 
@@ -139,9 +139,9 @@ def _cmd_sweep_report(args: list[str]) -> int:
     if len(rest) != 1 or not Path(rest[0]).is_dir():
         raise UsageError(f"sweep-report takes one MULTIRUN_DIR ({SWEEP_FOLDER})")
     if not len(collect(rest[0])):
-        raise UsageError(f"{_cut(rest[0], 200)} holds no sweep job: {SWEEP_FOLDER}")
+        raise UsageError(f"{cut(rest[0], 200)} holds no sweep job: {SWEEP_FOLDER}")
     if str(out) not in ("", "."):
-        _check_writable(str(out), "--out")
+        check_writable(str(out), "--out")
     df, paths = sweep_report(rest[0], out if str(out) not in ("", ".") else None)
     counts = df["status"].value_counts().to_dict() if len(df) else {}
     print(f"{len(df)} jobs ({', '.join(f'{v} {k}' for k, v in counts.items())}); report:")

@@ -8,7 +8,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from cable_yaw.cli.app import UsageError, _check_writable, _cut
+from cable_yaw.cli.app import UsageError, check_writable, cut
 from cable_yaw.cli.commands import _split_out
 
 
@@ -21,11 +21,11 @@ def cmd_mc_report(args: list[str]) -> int:
         raise UsageError(
             "mc-report takes one MULTIRUN_DIR: the hydra.sweep.dir of"
             " `cable-yaw run -m +experiment=monte_carlo`"
-            f" (got {_cut(' '.join(rest) or 'nothing', 200)})"
+            f" (got {cut(' '.join(rest) or 'nothing', 200)})"
         )
     out_dir = out if str(out) not in ("", ".") else None
     if out_dir is not None:
-        _check_writable(str(out_dir), "--out")
+        check_writable(str(out_dir), "--out")
     try:
         summary, paths = mc_report(rest[0], out_dir)
     except NotACampaign as exc:

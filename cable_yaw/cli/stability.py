@@ -48,7 +48,7 @@ def _prepared(overrides: list[str]):
 
 def main(args: list[str]) -> int:
     """``cable-yaw stability ...``; returns the exit code."""
-    from cable_yaw.cli.app import _error, _one_line
+    from cable_yaw.cli.app import one_line, print_error
     from cable_yaw.stability.operating_points import linearise_prepared
 
     sweep_mode = bool(args) and args[0] == "sweep"
@@ -86,14 +86,14 @@ def main(args: list[str]) -> int:
             print_modes(lin)
             paths = write_outputs(lin, out)
     except ParameterError as exc:
-        _error(str(exc))
+        print_error(str(exc))
         return 2
     except OSError as exc:
-        _error(f"stability: {exc}")
+        print_error(f"stability: {exc}")
         return 1
     except Exception as exc:  # Hydra's refusal of an override (unknown key, bad syntax)
         if type(exc).__module__.startswith(("hydra", "omegaconf")):
-            _error(_one_line(exc))
+            print_error(one_line(exc))
             return 2
         raise
     for p in paths:
