@@ -311,7 +311,7 @@ def _dtilt(pr: dict[str, Any]) -> str:
         return "—"
     return (
         " / ".join(
-            f"{_f(t[q]['mean'], '+.3f')} [{_f(t[q]['t95'][0], '+.3f')}, {_f(t[q]['t95'][1], '+.3f')}]"
+            f"{_f(t[q]['mean'], '+.3g')} [{_f(t[q]['t95'][0], '+.3g')}, {_f(t[q]['t95'][1], '+.3g')}]"
             for _, q in TILT
         )
         + f" (n={t['Q2']['n']})"
@@ -325,7 +325,8 @@ def markdown(summary: dict[str, Any], costs: dict[str, dict[str, float]] | None 
         "P(success) = completed / results with the Wilson 95 % interval; tilt RMSE of Q2 / Q3 in deg, median"
         " (IQR) over the completed runs; ΔP = P_GC - P_DYGC paired on common random numbers with Newcombe's"
         " 95 % interval and the exact McNemar p of the discordant samples; Δtilt = GC - DYGC, mean"
-        " [t 95 %] over the samples where both completed.",
+        " [t 95 %] over the samples where both completed; t_div: the median time of the diverged runs"
+        " (s after the yaw switch; the preparatory phase is t < 0).",
         "",
     ]
     for st in summary.values():
@@ -337,8 +338,8 @@ def markdown(summary: dict[str, Any], costs: dict[str, dict[str, float]] | None 
             lines += [f"**{title}**", ""]
             lines += [
                 "| level | GC P(success) | DYGC P(success) | ΔP [95 %] (McNemar p) | GC tilt Q2 / Q3 |"
-                " DYGC tilt Q2 / Q3 | Δtilt Q2 / Q3 |",
-                "|---|---|---|---|---|---|---|",
+                " DYGC tilt Q2 / Q3 | Δtilt Q2 / Q3 | median t_div GC / DYGC [s] |",
+                "|---|---|---|---|---|---|---|---|",
             ]
             for level, c in levels.items():
                 su = c["paired"]["success"]
@@ -356,6 +357,7 @@ def markdown(summary: dict[str, Any], costs: dict[str, dict[str, float]] | None 
                     _tilt(c["gc"]),
                     _tilt(c["dygc"]),
                     _dtilt(c["paired"]),
+                    " / ".join(_f(c[x]["median_divergence_time"], ".1f") for x in CONTROLLERS),
                 ]
                 lines.append("| " + " | ".join(cells) + " |")
             lines.append("")
@@ -386,6 +388,8 @@ def campaign_costs(root: Path) -> dict[str, dict[str, float]]:
 def plot_study(name: str, st: dict[str, Any], out: Path) -> list[Path]:
     """P(success) (Wilson), Q2/Q3 tilt RMSE (median, IQR), paired ΔP (Newcombe) and Δtilt (t 95 %)
     against the level: one column per path, GC and DYGC side by side."""
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
     from cable_yaw.analysis.plots import new_figure, save_figure
 
     fig = new_figure((8.0, 9.0))
@@ -444,6 +448,8 @@ def plot_study(name: str, st: dict[str, Any], out: Path) -> list[Path]:
             and ax_t.dataLim.ymax / ax_t.dataLim.ymin > 20
         ):
             ax_t.set_yscale("log")
+            ax_t.yaxis.set_major_formatter(ScalarFormatter())
+            ax_t.yaxis.set_minor_formatter(NullFormatter())
         for ax in (ax_dp, ax_dt):
             ax.axhline(0.0, color="0.5", lw=0.6)
         ax_dt.set_xticks(x, names, fontsize=8, rotation=20)
