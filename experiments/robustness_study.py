@@ -5,7 +5,8 @@ Five Monte Carlo campaigns (experiments/experiment/robustness_*.yaml, 100 sample
 numbers: sample k draws the same payload mass and effect seeds for GC and DYGC, and the same payload
 mass in every campaign) and one extra (the wind presets with their mean wind, 20 samples). Each
 campaign's conditions are controller x path x level; the zero level of delay, sensing and mismatch
-is the downwash campaign's ``downwash=none`` (the nominal loop with the payload mass draw). Per
+is the downwash campaign's ``downwash=none`` (the nominal loop with the payload mass draw). Beside
+(d): the same turbulence at weaker intensities (light already diverges under both controllers). Per
 (study, path, level, controller): P(success) with its Wilson 95 % interval and the Q2/Q3 tilt RMSE
 (median, IQR) over the completed runs; per (study, path, level): the paired GC - DYGC difference of
 P(success) (Newcombe's paired interval) and of the tilt RMSE over the samples where both completed
@@ -42,28 +43,35 @@ DOCS_FIGURES = Path(__file__).resolve().parents[1] / "docs" / "figures"
 PATHS = (("slow", "slow path"), ("fast_feasible", "fast path, T = 12 s"))
 CONTROLLERS = ("gc", "dygc")
 TILT = (("quadrotor_tilt_rmse_deg[1]", "Q2"), ("quadrotor_tilt_rmse_deg[2]", "Q3"))
-NOMINAL = ("downwash", "downwash=none")  # the campaign and condition of every study's zero level
+NOMINAL = ("downwash", "downwash=none")  # the campaign and condition of the nominal loop
 
 
 @dataclass(frozen=True)
 class Study:
     """One effect: its campaign (``experiments/experiment/robustness_<campaign>.yaml``), the
-    override that varies (``factor``), its levels (override value, label) in order, and the zero
-    level taken from another campaign (``zero``: its label; the condition is :data:`NOMINAL`)."""
+    override that varies (``factor``), its levels (override value, label) in order, the zero level
+    taken from another campaign (``zero``: label, campaign, its condition's override) and levels
+    appended from other campaigns (``tail``, the same form)."""
 
     name: str
     title: str
     factor: str
     levels: tuple[tuple[str, str], ...]
-    zero: str | None = None
+    zero: tuple[str, str, str] | None = None
     extra: bool = False  # not one of the issue's five effects (reported apart)
+    tail: tuple[tuple[str, str, str], ...] = ()
 
     @property
     def campaign(self) -> str:
         return self.name
 
+    def borrowed(self) -> list[tuple[str, str, str]]:
+        """The (label, campaign, override) levels taken from other campaigns."""
+        return ([self.zero] if self.zero else []) + list(self.tail)
+
     def labels(self) -> list[str]:
-        return ([self.zero] if self.zero else []) + [label for _, label in self.levels]
+        own = [label for _, label in self.levels]
+        return ([self.zero[0]] if self.zero else []) + own + [label for label, _, _ in self.tail]
 
 
 STUDIES = (
@@ -72,21 +80,21 @@ STUDIES = (
         "(a) command delay [ms] (+-2 ms jitter)",
         "delay.command",
         tuple((f"{d:g}", f"{1000 * d:g}") for d in (0.01, 0.02, 0.03, 0.04, 0.05)),
-        zero="0",
+        zero=("0", *NOMINAL),
     ),
     Study(
         "sensing",
         "(b) sensing grade",
         "sensing",
         (("mocap_imu", "good"), ("typical", "typical"), ("degraded", "degraded"), ("poor", "poor")),
-        zero="perfect",
+        zero=("perfect", *NOMINAL),
     ),
     Study(
         "mismatch",
         "(c) payload mass and inertia mismatch",
         "mismatch",
         (("mass_inertia_20", "+-20 %"),),
-        zero="none",
+        zero=("none", *NOMINAL),
     ),
     Study(
         "turbulence",
@@ -95,6 +103,15 @@ STUDIES = (
         (("calm", "none (still air)"), ("light", "light"), ("moderate", "moderate"), ("severe", "severe")),
     ),
     Study("downwash", "(e) rotor downwash on the rod", "downwash", (("none", "off"), ("momentum", "on"))),
+    Study(
+        "turbulence_weak",
+        "beside (d): Dryden turbulence below light, W20 [m/s], no mean wind",
+        "wind.w20",
+        (("2.0", "2"), ("4.0", "4"), ("6.0", "6")),
+        zero=("0 (still air)", "turbulence", "wind=calm"),
+        extra=True,
+        tail=(("7.72 (light)", "turbulence", "wind=light"),),
+    ),
     Study(
         "mean_wind",
         "extra: the wind presets with their mean wind (step at t = 0)",
@@ -122,10 +139,10 @@ def campaign_command(study: Study, root: Path, samples: int | None = None) -> li
 
 
 def run_campaigns(studies: list[Study], root: Path, samples: int | None = None) -> None:
-    """Run (or resume: finished jobs of the same commit are skipped) each study's campaign, the
-    nominal campaign first when a study takes its zero level from it."""
+    """Run (or resume: finished jobs of the same commit are skipped) each study's campaign, after
+    the campaigns it borrows levels from."""
     names = list(
-        dict.fromkeys(([NOMINAL[0]] if any(s.zero for s in studies) else []) + [s.campaign for s in studies])
+        dict.fromkeys([c for s in studies for _, c, _ in s.borrowed()] + [s.campaign for s in studies])
     )
     logs = root / "logs"
     logs.mkdir(parents=True, exist_ok=True)
@@ -227,12 +244,16 @@ def summarize(root: Path, studies: tuple[Study, ...] = STUDIES) -> dict[str, Any
         own = rows_of(study.campaign)
         if own is None:
             continue
-        nominal = rows_of(NOMINAL[0]) if study.zero else None
-        sources: list[tuple[str, pd.DataFrame]] = []
-        if study.zero and nominal is not None:
-            key, _, value = NOMINAL[1].partition("=")
-            sources.append((study.zero, _select(nominal, key, value)))
+        borrowed = {}
+        for label, name, override in study.borrowed():
+            other = rows_of(name)
+            if other is not None:
+                key, _, value = override.partition("=")
+                borrowed[label] = _select(other, key, value)
+        zero = study.zero[0] if study.zero else None
+        sources = [(zero, borrowed[zero])] if zero in borrowed else []
         sources += [(label, _select(own, study.factor, value)) for value, label in study.levels]
+        sources += [(label, borrowed[label]) for label, _, _ in study.tail if label in borrowed]
         paths: dict[str, Any] = {}
         for traj, _ in PATHS:
             levels = {}

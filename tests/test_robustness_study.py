@@ -42,7 +42,17 @@ EXPECTED = {  # campaign -> (levels, samples, the per-sample seed key)
     "turbulence": (4, 100, "wind.seed"),
     "downwash": (2, 100, None),
     "mean_wind": (3, 20, "wind.seed"),
+    "turbulence_weak": (3, 100, "wind.seed"),
 }
+
+
+def test_every_robustness_experiment_is_a_study():
+    folder = Path(EXPERIMENTS_DIR) / "experiment"
+    on_disk = {p.stem.removeprefix("robustness_") for p in folder.glob("robustness_*.yaml")}
+    assert on_disk == set(rs.BY_NAME) == set(EXPECTED)
+    for study in rs.STUDIES:  # a borrowed level names a campaign and a condition that exist
+        for _, name, override in study.borrowed():
+            assert any(override in c for c in campaign(name)[0]), (study.name, override)
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
