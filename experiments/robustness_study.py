@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 
 from cable_yaw.analysis.mc_report import condition_summary, load_campaign, paired_summary
-from cable_yaw.analysis.statistics import paired_difference_interval
+from cable_yaw.analysis.statistics import paired_difference_interval, sign_test, t_interval
 from cable_yaw.io.atomic import write_json_atomic, write_text_atomic
 
 ROOT = Path("outputs/robustness")
@@ -224,7 +224,27 @@ def paired(gc: pd.DataFrame, dygc: pd.DataFrame) -> dict[str, Any]:
         "samples": p["samples"],
         "success": s | {"difference": d, "newcombe95": [lo, hi]},
         "tilt_rmse_deg": tilt,
+        "divergence_time_s": paired_divergence(gc, dygc),
     }
+
+
+def paired_divergence(gc: pd.DataFrame, dygc: pd.DataFrame) -> dict[str, Any]:
+    """Divergence time GC - DYGC (s) over the samples where both diverged: median, mean with its t
+    95 % interval, and the exact sign test (> 0: DYGC diverged first)."""
+
+    def times(rows: pd.DataFrame) -> pd.Series:
+        div = rows[rows["status"] == "diverged"].set_index("sample")
+        return pd.to_numeric(div["status_time"], errors="coerce")
+
+    a, b = times(gc), times(dygc)
+    both = a.index.intersection(b.index)
+    d = (a.loc[both] - b.loc[both]).to_numpy(dtype=float)
+    d = d[np.isfinite(d)]
+    mean, lo, hi = t_interval(d)
+    pos, neg, p = sign_test(d)
+    median = float(np.median(d)) if d.size else math.nan
+    out = {"n": int(d.size), "median": median, "mean": mean, "t95": [lo, hi]}
+    return out | {"positive": pos, "negative": neg, "sign_test_p": p}
 
 
 def summarize(root: Path, studies: tuple[Study, ...] = STUDIES) -> dict[str, Any]:
@@ -299,6 +319,12 @@ def flat_rows(summary: dict[str, Any]) -> pd.DataFrame:
                         "dP_gc_minus_dygc": su["difference"], "dP_low": su["newcombe95"][0],
                         "dP_high": su["newcombe95"][1], "mcnemar_p": su["mcnemar_exact_p"],
                     }  # fmt: skip
+                    dv = pr["divergence_time_s"]
+                    row |= {
+                        "dtdiv_median_s": dv["median"],
+                        "dtdiv_n": dv["n"],
+                        "dtdiv_sign_p": dv["sign_test_p"],
+                    }
                     for q, t in pr["tilt_rmse_deg"].items():
                         row |= {f"d{q}_tilt_mean_deg": t["mean"], f"d{q}_tilt_t95_low": t["t95"][0]}
                         row |= {f"d{q}_tilt_t95_high": t["t95"][1], f"d{q}_tilt_n": t["n"]}
@@ -339,6 +365,14 @@ def _dtilt(pr: dict[str, Any]) -> str:
     )
 
 
+def _ddiv(t: dict[str, Any]) -> str:
+    if not t["n"]:
+        return "—"
+    return (
+        f"{_f(t['median'], '+.1f')} ({t['positive']}+/{t['negative']}-, p={t['sign_test_p']:.2g}, n={t['n']})"
+    )
+
+
 def markdown(summary: dict[str, Any], costs: dict[str, dict[str, float]] | None = None) -> str:
     """The tables of :func:`summarize`, one per study and path."""
     lines = ["# Robustness study (issue 12)", ""]
@@ -347,7 +381,8 @@ def markdown(summary: dict[str, Any], costs: dict[str, dict[str, float]] | None 
         " (IQR) over the completed runs; ΔP = P_GC - P_DYGC paired on common random numbers with Newcombe's"
         " 95 % interval and the exact McNemar p of the discordant samples; Δtilt = GC - DYGC, mean"
         " [t 95 %] over the samples where both completed; t_div: the median time of the diverged runs"
-        " (s after the yaw switch; the preparatory phase is t < 0).",
+        " (s after the yaw switch; the preparatory phase is t < 0); Δt_div: GC - DYGC over the samples where"
+        " both diverged, median (number > 0 / < 0, exact sign test p; > 0: DYGC diverged first).",
         "",
     ]
     for st in summary.values():
@@ -359,8 +394,8 @@ def markdown(summary: dict[str, Any], costs: dict[str, dict[str, float]] | None 
             lines += [f"**{title}**", ""]
             lines += [
                 "| level | GC P(success) | DYGC P(success) | ΔP [95 %] (McNemar p) | GC tilt Q2 / Q3 |"
-                " DYGC tilt Q2 / Q3 | Δtilt Q2 / Q3 | median t_div GC / DYGC [s] |",
-                "|---|---|---|---|---|---|---|---|",
+                " DYGC tilt Q2 / Q3 | Δtilt Q2 / Q3 | median t_div GC / DYGC [s] | Δt_div [s] |",
+                "|---|---|---|---|---|---|---|---|---|",
             ]
             for level, c in levels.items():
                 su = c["paired"]["success"]
@@ -379,6 +414,7 @@ def markdown(summary: dict[str, Any], costs: dict[str, dict[str, float]] | None 
                     _tilt(c["dygc"]),
                     _dtilt(c["paired"]),
                     " / ".join(_f(c[x]["median_divergence_time"], ".1f") for x in CONTROLLERS),
+                    _ddiv(c["paired"]["divergence_time_s"]),
                 ]
                 lines.append("| " + " | ".join(cells) + " |")
             lines.append("")

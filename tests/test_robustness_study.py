@@ -91,7 +91,7 @@ def _synthetic(conditions: list[list[str]], status: dict[tuple[int, int], str], 
         q2, q3 = tilt.get((k, c), (math.nan, math.nan)) if st == "completed" else (math.nan, math.nan)
         rows.append({
             "job": k * len(conditions) + c, "sample": k, "condition": " ".join(conditions[c]), "status": st,
-            "status_time": 150.0 if st == "completed" else 10.0 + k,
+            "status_time": 150.0 if st == "completed" else 10.0 + k + 0.5 * c * c,
             "quadrotor_tilt_rmse_deg[1]": q2, "quadrotor_tilt_rmse_deg[2]": q3,
         })  # fmt: skip
     return {"conditions": conditions, "jobs": jobs, "spec": {}}, pd.DataFrame(rows)
@@ -173,6 +173,11 @@ def test_summary_counts_wilson_and_paired_differences_on_a_synthetic_campaign(tm
         assert [su["difference"], *su["newcombe95"]] == pytest.approx(
             list(paired_difference_interval(*counts))
         )
+        both_div = [k for k in range(n) if sg[k] == "diverged" and sd[k] == "diverged"]
+        dt = cell["paired"]["divergence_time_s"]
+        assert dt["n"] == len(both_div)
+        if both_div:  # t_div = 10 + k + c^2 / 2 in job (k, c): every difference is (cg^2 - cd^2) / 2
+            assert dt["median"] == pytest.approx(0.5 * (cg * cg - cd * cd))
         _, _, tilt = expected(src, cond_of("gc"))
         both = [k for k in range(n) if sg[k] == "completed" and sd[k] == "completed"]
         d = [tilt[(k, cg)][1] - tilt[(k, cd)][1] for k in both]
