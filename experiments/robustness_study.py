@@ -373,6 +373,45 @@ def _ddiv(t: dict[str, Any]) -> str:
     )
 
 
+def compact_markdown(summary: dict[str, Any]) -> str:
+    """One short table per study (both paths), what docs/REPRODUCTION.md §9 shows: P(success)
+    [Wilson 95 %], the paired ΔP [Newcombe 95 %], the Q2/Q3 tilt RMSE medians and the paired Q2 Δtilt
+    [t 95 %]."""
+
+    def pci(x: dict[str, Any]) -> str:
+        return (
+            "—"
+            if not x["results"]
+            else f"{x['p_success']:.2f} [{x['wilson95'][0]:.2f}, {x['wilson95'][1]:.2f}]"
+        )
+
+    def med(x: dict[str, Any]) -> str:
+        t = x["tilt_rmse_deg"]
+        return "—" if not t["Q2"]["n"] else f"{t['Q2']['median']:.2f} / {t['Q3']['median']:.2f}"
+
+    lines = []
+    for st in summary.values():
+        lines += [f"**{st['title']}**", ""]
+        lines += [
+            "| path | level | P GC | P DYGC | ΔP GC − DYGC | tilt GC Q2 / Q3 [deg] |"
+            " tilt DYGC Q2 / Q3 [deg] | Δtilt Q2 [deg] (n) | Δt_div [s] |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        for traj, title in PATHS:
+            for level, c in st["paths"].get(traj, {}).items():
+                su, t2 = c["paired"]["success"], c["paired"]["tilt_rmse_deg"].get("Q2", {})
+                dp = f"{su['difference']:+.2f} [{su['newcombe95'][0]:+.2f}, {su['newcombe95'][1]:+.2f}]"
+                dt = "—"
+                if t2.get("n", 0) >= 2:
+                    dt = f"{t2['mean']:+.3g} [{t2['t95'][0]:+.3g}, {t2['t95'][1]:+.3g}] ({t2['n']})"
+                dv = c["paired"]["divergence_time_s"]
+                dd = "—" if not dv["n"] else f"{dv['median']:+.1f} ({dv['positive']}+/{dv['negative']}−)"
+                cells = [title.split(",")[0].replace(" path", ""), level, pci(c["gc"]), pci(c["dygc"]), dp]
+                lines.append("| " + " | ".join([*cells, med(c["gc"]), med(c["dygc"]), dt, dd]) + " |")
+        lines.append("")
+    return "\n".join(lines)
+
+
 def markdown(summary: dict[str, Any], costs: dict[str, dict[str, float]] | None = None) -> str:
     """The tables of :func:`summarize`, one per study and path."""
     lines = ["# Robustness study (issue 12)", ""]
@@ -530,6 +569,7 @@ def report(root: Path, docs: bool = False) -> tuple[dict[str, Any], list[Path]]:
         write_json_atomic(root / "summary.json", {"studies": summary, "campaign_costs": costs}),
         write_text_atomic(root / "summary.csv", flat_rows(summary).to_csv(index=False)),
         write_text_atomic(root / "summary.md", markdown(summary, costs)),
+        write_text_atomic(root / "summary_compact.md", compact_markdown(summary)),
     ]
     for name, st in summary.items():
         figs = plot_study(name, st, root)
