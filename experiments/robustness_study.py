@@ -394,7 +394,7 @@ def compact_markdown(summary: dict[str, Any]) -> str:
         lines += [f"**{st['title']}**", ""]
         lines += [
             "| path | level | P GC | P DYGC | ΔP GC − DYGC | tilt GC Q2 / Q3 [deg] |"
-            " tilt DYGC Q2 / Q3 [deg] | Δtilt Q2 [deg] (n) | Δt_div [s] |",
+            " tilt DYGC Q2 / Q3 [deg] | Δtilt Q2 [deg] | Δt_div [s] |",
             "|---|---|---|---|---|---|---|---|---|",
         ]
         for traj, title in PATHS:
@@ -403,7 +403,7 @@ def compact_markdown(summary: dict[str, Any]) -> str:
                 dp = f"{su['difference']:+.2f} [{su['newcombe95'][0]:+.2f}, {su['newcombe95'][1]:+.2f}]"
                 dt = "—"
                 if t2.get("n", 0) >= 2:
-                    dt = f"{t2['mean']:+.3g} [{t2['t95'][0]:+.3g}, {t2['t95'][1]:+.3g}] ({t2['n']})"
+                    dt = f"{t2['mean']:+.3g} [{t2['t95'][0]:+.3g}, {t2['t95'][1]:+.3g}] (n={t2['n']})"
                 dv = c["paired"]["divergence_time_s"]
                 dd = "—" if not dv["n"] else f"{dv['median']:+.1f} ({dv['positive']}+/{dv['negative']}−)"
                 cells = [title.split(",")[0].replace(" path", ""), level, pci(c["gc"]), pci(c["dygc"]), dp]

@@ -219,7 +219,7 @@ def test_newcombe_paired_interval_is_its_formula():
         if sum(counts) == 0:
             continue
         assert paired_difference_interval(*counts) == pytest.approx(_newcombe(*counts), abs=1e-12), counts
-    # phi's three branches: A > n/2 (shrunk), 0 <= A <= n/2 (0), A < 0 (kept)
+    # phi's three branches: A > n/2 (shrunk), 0 <= A <= n/2 (set to 0), A < 0 (kept)
     for counts in [(30, 2, 3, 30), (1, 1, 7, 12), (2, 20, 15, 1)]:
         assert paired_difference_interval(*counts) == pytest.approx(_newcombe(*counts), abs=1e-12)
     # all samples concordant: D = 0 and a non-empty interval symmetric about it
