@@ -121,6 +121,14 @@ STUDIES = (
     ),
 )
 BY_NAME = {s.name: s for s in STUDIES}
+DOC_STUDIES = (
+    "delay",
+    "sensing",
+    "mismatch",
+    "turbulence",
+    "turbulence_weak",
+    "downwash",
+)  # figures in the doc
 
 
 def campaign_command(study: Study, root: Path, samples: int | None = None) -> list[str]:
@@ -574,7 +582,7 @@ def report(root: Path, docs: bool = False) -> tuple[dict[str, Any], list[Path]]:
     for name, st in summary.items():
         figs = plot_study(name, st, root)
         paths += figs
-        if docs:
+        if docs and name in DOC_STUDIES:
             DOCS_FIGURES.mkdir(parents=True, exist_ok=True)
             for f in figs:
                 paths.append(Path(shutil.copy2(f, DOCS_FIGURES / f.name)))
@@ -589,7 +597,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--run", action="store_true", help="run (or resume) the campaigns first")
     ap.add_argument("--only", nargs="*", choices=sorted(BY_NAME), help="the studies to run (default: all)")
     ap.add_argument("--samples", type=int, default=None, help="override each campaign's sample count")
-    ap.add_argument("--docs", action="store_true", help="copy the figures into docs/figures/")
+    ap.add_argument("--docs", action="store_true", help="copy the figures the doc shows into docs/figures/")
     args = ap.parse_args(argv)
     if args.run:
         run_campaigns([BY_NAME[n] for n in (args.only or BY_NAME)], args.root, args.samples)

@@ -49,7 +49,7 @@ EXPECTED = {  # campaign -> (levels, samples, the per-sample seed key)
 def test_every_robustness_experiment_is_a_study():
     folder = Path(EXPERIMENTS_DIR) / "experiment"
     on_disk = {p.stem.removeprefix("robustness_") for p in folder.glob("robustness_*.yaml")}
-    assert on_disk == set(rs.BY_NAME) == set(EXPECTED)
+    assert on_disk == set(rs.BY_NAME) == set(EXPECTED) and set(rs.DOC_STUDIES) <= on_disk
     for study in rs.STUDIES:  # a borrowed level names a campaign and a condition that exist
         for _, name, override in study.borrowed():
             assert any(override in c for c in campaign(name)[0]), (study.name, override)
