@@ -47,6 +47,7 @@ format: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench_plant.py
 	$(PY) benchmarks/bench_closed_loop.py
+	$(PY) benchmarks/bench_effects.py
 	$(PY) benchmarks/bench_sweep.py
 	$(PY) benchmarks/bench_stability.py
 	$(PY) benchmarks/bench_compile.py

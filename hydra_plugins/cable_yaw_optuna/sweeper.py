@@ -36,7 +36,6 @@ import functools
 import json
 import logging
 import math
-import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -104,9 +103,9 @@ class SearchSpaceError(ValueError):
 
 
 def _refuse(message: str) -> None:
-    from cable_yaw.cli.app import _cut
+    from cable_yaw.cli.app import print_error
 
-    print(f"cable-yaw: error: {_cut(' '.join(message.split()))}", file=sys.stderr)
+    print_error(message)
     raise SystemExit(2)
 
 
